@@ -173,7 +173,7 @@ initial:
   pressure: 2.0 MPa              # [T2] the paper's mean operating pressure
 
 solver:                          # [half car]
-  method: Radau
+  method: CVODE
   rtol: 1.0e-4
   atol_scale: 1.0e-4
 

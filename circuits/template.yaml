@@ -134,7 +134,9 @@ initial:
   pressure: 2.0 MPa                # static pressure of every circuit (absolute)
 
 solver:                            # optional section
-  method: Radau                    # optional (default Radau): Radau, BDF or LSODA
+  method: CVODE                    # optional (default CVODE, BDF of order <= max_order): or Radau, BDF, LSODA
+  # max_order: 2                   # optional (default 2): CVODE's highest BDF order
+  # backend: auto                  # optional (default auto): numba (compiled right-hand side) or numpy
   rtol: 1.0e-4                     # optional (default 1e-4)
   # atol_scale: 1.0e-4             # optional: absolute tolerance per typical state size
   # max_step: 1 ms                 # optional (default unbounded)

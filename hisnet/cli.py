@@ -1,7 +1,7 @@
 """The ``hisnet`` command line.
 
-    hisnet run CIRCUIT --scenario NAME [--out DIR] [--plot] [--end-time T] [--method BDF|Radau|LSODA]
-               [--rtol R] [--atol-scale A] [--set PATH=VALUE ...] [--quiet] [--force]
+    hisnet run CIRCUIT --scenario NAME [--out DIR] [--plot] [--end-time T] [--method CVODE|Radau|BDF|LSODA]
+               [--backend auto|numba|numpy] [--rtol R] [--atol-scale A] [--set PATH=VALUE ...] [--quiet] [--force]
     hisnet schema [-o FILE]
     hisnet plot RUN_DIR [RUN_DIR ...] [--channels NAME_OR_PATTERN ...] [-o FILE] [--format png svg]
                [--angle-unit rad|deg] [--labels NAME ...] [--time START END] [--title TEXT]
@@ -107,8 +107,10 @@ def _print_run_summary(result, out) -> None:
     for a, b, c in rows:
         print(f"  {a:<{width}}  {b:>14}  at {c}", file=out)
     print(
-        f"  solver: {s['method']}, {s['steps']} steps, {s['nfev']} rhs evaluations, {s['njev']} Jacobians, "
-        f"{s['nlu']} LU, wall {s['wall_s']:.2f} s",
+        f"  solver: {s['method']} ({s.get('backend', 'numpy')}), {s['steps']} steps, {s['nfev']} rhs evaluations, "
+        f"{s['njev']} Jacobians, "
+        + (f"{s['nlu']} LU, " if s["method"] != "CVODE" else "")
+        + f"wall {s['wall_s']:.2f} s",
         file=out,
     )
 
@@ -151,7 +153,9 @@ def cmd_run(args) -> int:
             check_output_dir(out_dir, circuit.name, scenario.name, overwrite=args.force)
         except OutputError as exc:
             raise InputError(str(exc)) from None
-    opts = SolverOptions.from_circuit(circuit, method=args.method, rtol=args.rtol, atol_scale=args.atol_scale)
+    opts = SolverOptions.from_circuit(
+        circuit, method=args.method, rtol=args.rtol, atol_scale=args.atol_scale, backend=args.backend
+    )
     progress = Progress(scenario.end_time, sys.stderr) if sys.stderr.isatty() and not args.quiet else None
     try:
         result = simulate(system, scenario, opts, progress=progress)
@@ -360,18 +364,25 @@ def cmd_analyze(args) -> int:
         _print_run_summary(result, sys.stdout)
         coord = f"{mode} relative to the axle" if args.relative_to_axle else mode
         u = figures["unit"]
-        print(f"  {coord}: peak {figures['peak']:+.5g} {u} at {figures['t_peak']:.3f} s, "
-              f"peak rate {figures['peak_rate']:+.4g} {u}/s at {figures['t_peak_rate']:.3f} s")
+        print(
+            f"  {coord}: peak {figures['peak']:+.5g} {u} at {figures['t_peak']:.3f} s, "
+            f"peak rate {figures['peak_rate']:+.4g} {u}/s at {figures['t_peak_rate']:.3f} s"
+        )
         end = "end" if window[1] is None else f"{window[1]:g} s"
         if fit is not None:
             f = fit.fit
             print(f"  fit of {coord} over {window[0]:g} s to {end} (damped sinusoid, R^2 = {f.fit_r2:.4f}):")
             print(f"    natural frequency {f.natural_frequency_hz:.3f} Hz (damped {f.damped_frequency_hz:.3f} Hz)")
-            ld = "" if f.log_decrement_damping_ratio is None else (
-                f" (log decrement: {f.log_decrement_damping_ratio:.3f})")
+            ld = (
+                ""
+                if f.log_decrement_damping_ratio is None
+                else (f" (log decrement: {f.log_decrement_damping_ratio:.3f})")
+            )
             print(f"    damping ratio     {f.damping_ratio:.3f}{ld}")
-            print(f"    effective stiffness {fit.effective_stiffness:.5g} {fit.unit}, "
-                  f"damping {fit.effective_damping:.5g} {fit.damping_unit} (inertia {fit.inertia:g})")
+            print(
+                f"    effective stiffness {fit.effective_stiffness:.5g} {fit.unit}, "
+                f"damping {fit.effective_damping:.5g} {fit.damping_unit} (inertia {fit.inertia:g})"
+            )
     if failure:
         print(f"error: {failure}", file=sys.stderr)
         return EXIT_INPUT
@@ -398,8 +409,10 @@ def cmd_stiffness(args) -> int:
     for mode, d in out.items():
         scale, unit = (1e-3, "kN/m") if d["unit"] == "N/m" else (1e-3, "kN*m/rad")
         print(f"{mode:<8} {d['value'] * scale:14.2f} {d['suspension_only'] * scale:16.2f}  {unit}")
-    print("(static equilibria under +-100 N or N*m on the body; warp: +-0.1 mm at the tyre contacts, or at the "
-          "wheels for the suspension alone)")
+    print(
+        "(static equilibria under +-100 N or N*m on the body; warp: +-0.1 mm at the tyre contacts, or at the "
+        "wheels for the suspension alone)"
+    )
     return EXIT_OK
 
 
@@ -421,7 +434,14 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--out", "-o", help="directory for timeseries.csv and summary.json")
     r.add_argument("--plot", action="store_true", help="also write timeseries.png and timeseries.svg to --out")
     r.add_argument("--end-time", type=float, help="override the scenario's end time, s")
-    r.add_argument("--method", choices=("BDF", "Radau", "LSODA"), help="integrator (default: the circuit's)")
+    r.add_argument(
+        "--method", choices=("CVODE", "Radau", "BDF", "LSODA"), help="integrator (default: the circuit's, else CVODE)"
+    )
+    r.add_argument(
+        "--backend",
+        choices=("auto", "numba", "numpy"),
+        help="right-hand side: compiled (numba) or numpy (default: auto)",
+    )
     r.add_argument("--rtol", type=float, help="relative tolerance")
     r.add_argument("--atol-scale", type=float, help="absolute tolerance as a fraction of typical state sizes")
     r.add_argument(

@@ -27,7 +27,13 @@ from .yamlio import DuplicateKey, MarkedList, MarkedMap, read_yaml
 
 INITIAL_PARAMS = (positive("pressure", "pressure", "static system pressure (absolute)", example="2.0 MPa"),)
 SOLVER_PARAMS = (
-    Param("method", "choice", "integrator", default="Radau", choices=("Radau", "BDF", "LSODA")),
+    Param(
+        "method",
+        "choice",
+        "integrator: `CVODE` (SUNDIALS BDF, order at most `max_order`), or scipy's `Radau`, `BDF`, `LSODA`",
+        default="CVODE",
+        choices=("CVODE", "Radau", "BDF", "LSODA"),
+    ),
     Param("rtol", "dimensionless", "relative tolerance", default=1e-4, low=1e-12, high=0.1),
     Param(
         "atol_scale",
@@ -38,6 +44,28 @@ SOLVER_PARAMS = (
         high=1.0,
     ),
     Param("max_step", "time", "largest step the integrator may take", default=float("inf"), low=0.0, low_open=True),
+    Param(
+        "max_order",
+        "int",
+        "highest BDF order of `CVODE` (2: A-stable, not held back by lightly damped line modes)",
+        default=2,
+        low=1,
+        high=5,
+    ),
+    Param(
+        "backend",
+        "choice",
+        "right-hand side: `numba` (compiled), `numpy`, or `auto` (numba where installed)",
+        default="auto",
+        choices=("auto", "numba", "numpy"),
+    ),
+    Param(
+        "linear_solver",
+        "choice",
+        "CVODE's linear solver: `band` (states reordered to a narrow band; `auto` is band) or `dense`",
+        default="auto",
+        choices=("auto", "band", "dense"),
+    ),
 )
 TOP_KEYS = {
     "name": "circuit name",

@@ -24,7 +24,8 @@ metadata.
 
 ``meta`` holds: ``circuit`` (the circuit file as given), ``circuit_sha256`` (of its text),
 ``circuit_name``, ``scenario``, ``scenario_settings`` (``end_time``, ``output_interval``, s),
-``hisnet_version``, ``solver_settings`` (``method``, ``rtol``, ``atol_scale``, ``max_step``),
+``hisnet_version``, ``solver_settings`` (``method``, ``rtol``, ``atol_scale``, ``max_step``, ``max_order``,
+``backend``, ``linear_solver``),
 ``n_states``, ``node_types`` (node name -> YAML type), ``corners``, ``warnings`` (the circuit's
 warnings, then the run's hard-physics events: :mod:`hisnet.events`), ``events`` (those events as
 data: ``kind``, ``path``, ``time``, ``message``), ``created`` (UTC, ISO 8601) and ``run_id``.
@@ -163,6 +164,9 @@ class Result:
                 "rtol": options.rtol,
                 "atol_scale": options.atol_scale,
                 "max_step": options.max_step,
+                "max_order": options.max_order,
+                "backend": options.backend,
+                "linear_solver": options.linear_solver,
             },
             "n_states": system.n_states,
             "node_types": {name: el.type for name, el in circuit.nodes.items()},

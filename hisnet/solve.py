@@ -1,18 +1,26 @@
 """Integration of an assembled system over a scenario, behind one interface.
 
-``simulate(system, scenario)`` integrates with a stiff scipy method (Radau by default; BDF and
-LSODA available) given the Jacobian sparsity pattern of the system, so the finite-difference
-Jacobian costs a few right-hand-side evaluations, not one per state.
+``simulate(system, scenario)`` integrates with SUNDIALS CVODE (through scikit-sundae) by default,
+or with one of scipy's stiff methods (``Radau``, ``BDF``; ``LSODA``), each given the Jacobian's
+sparsity pattern so that a finite-difference Jacobian costs a few right-hand-side evaluations, not
+one per state.
 
-Why Radau: the pipes' water-hammer modes stay lightly damped (damping ratios 0.01-0.06 with
-unsteady friction) and sit near the imaginary axis, where scipy's variable-order BDF is unstable
-at its orders above 2; its error control then holds it to steps of ~35 microseconds for the whole
-run (half car, 3 s: 127,000 steps). Radau IIA (order 5) is A-stable and L-stable: it steps over
-those modes once they have decayed (1,840 steps). BDF stays available (``method: BDF``). The integration restarts at
-every input discontinuity (the start and end of a pulse, a flow that stops), so a 0.01 s pulse is
-never stepped over, and each segment sees the inputs of its own piece. Results are sampled on the
-output grid from the integrator's dense output. An interrupted (Ctrl-C) or failed run returns
-everything computed up to that time, with its status.
+Why CVODE's BDF held to order 2: the pipes' water-hammer modes stay lightly damped (damping ratios
+0.01-0.06 with unsteady friction) and sit near the imaginary axis, where variable-order BDF is
+unstable at its orders above 2 (BDF3-5 are not A-stable); its error control then holds it to steps
+of tens of microseconds for the whole run (half car, 3 s: 85,600 steps with scipy's BDF, 80,900
+right-hand sides with CVODE at order 5). BDF2 is A-stable and L-stable, so it steps over those
+modes once they have decayed. CVODE's steps are cheap (compiled, a Newton matrix kept over many
+steps); the states are handed to it in the reverse Cuthill-McKee order of the Jacobian's graph, so
+its band LU works on a band of 24 (half car) to 84 (three axles) instead of the full matrix. With
+the compiled right-hand side (:mod:`hisnet.compiled`, numba) the Jacobian is a grouped finite
+difference inside one compiled call. Radau IIA (order 5, A- and L-stable) stays available and
+takes fewer, dearer steps; scipy's variable-order BDF is the plain baseline of ``tools/bench.py``.
+
+The integration restarts at every input discontinuity (the start and end of a pulse, a flow that
+stops), so a 0.01 s pulse is never stepped over, and each segment sees the inputs of its own
+piece. Results are sampled on the output grid from the integrator's interpolant. An interrupted
+(Ctrl-C) or failed run returns everything computed up to that time, with its status.
 
 No NaN or infinity escapes a run: the initial state's rates are checked before the first step, every
 accepted step's state after it, and an exception inside a step (a singular or non-finite Newton
@@ -30,26 +38,44 @@ import time as _time
 from dataclasses import asdict, dataclass
 
 import numpy as np
+import scipy.sparse as sp
 from scipy import integrate
+from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 from .errors import SolveError
 
-METHODS = {"BDF": integrate.BDF, "Radau": integrate.Radau, "LSODA": integrate.LSODA}
+SCIPY_METHODS = {"BDF": integrate.BDF, "Radau": integrate.Radau, "LSODA": integrate.LSODA}
+METHODS = ("CVODE",) + tuple(SCIPY_METHODS)
+BACKENDS = ("auto", "numba", "numpy")
+#: non-finite right-hand sides CVODE may meet, retrying smaller steps, before the run fails
+NON_FINITE_TRIES = 20
+LINEAR_SOLVERS = ("auto", "band", "dense")
 
 
 @dataclass
 class SolverOptions:
     """Integrator settings. ``atol_scale`` times each state's typical size is its absolute tolerance
-    (typical sizes: 1 MPa, 1e-4 m^3/s, 10 mm, 0.1 m/s, 1 mm of spool lift)."""
+    (typical sizes: 1 MPa, 1e-4 m^3/s, 10 mm, 0.1 m/s, 1 mm of spool lift).
 
-    method: str = "Radau"
+    ``max_order`` bounds CVODE's BDF order (2: A-stable, see the module docstring); ``backend``
+    picks the right-hand side (``numba``: the compiled kernel of :mod:`hisnet.compiled`, ``numpy``:
+    :meth:`hisnet.assembly.System.rhs`, ``auto``: numba where it is installed and covers the
+    circuit); ``linear_solver`` CVODE's (``band``, the default: LU of a band after reordering the
+    states, see :func:`band_order`; ``dense``).
+    """
+
+    method: str = "CVODE"
     rtol: float = 1e-4
     atol_scale: float = 1e-4
     max_step: float = float("inf")
+    max_order: int = 2
+    backend: str = "auto"
+    linear_solver: str = "auto"
 
     @classmethod
     def from_circuit(cls, circuit, **overrides) -> SolverOptions:
-        base = {k: circuit.solver[k] for k in ("method", "rtol", "atol_scale", "max_step") if k in circuit.solver}
+        keys = ("method", "rtol", "atol_scale", "max_step", "max_order", "backend", "linear_solver")
+        base = {k: circuit.solver[k] for k in keys if k in circuit.solver}
         base.update({k: v for k, v in overrides.items() if v is not None})
         return cls(**base)
 
@@ -57,6 +83,7 @@ class SolverOptions:
 @dataclass
 class RunStats:
     method: str
+    backend: str = "numpy"
     nfev: int = 0
     njev: int = 0
     nlu: int = 0
@@ -129,34 +156,144 @@ def _safe_rates(fun, t, y):
         return np.full_like(y, np.nan)
 
 
+def rhs_backend(system, backend: str = "auto"):
+    """The compiled kernel for ``system`` (:class:`hisnet.compiled.CompiledRHS`), or None for the
+    numpy right-hand side. ``auto`` falls back to numpy when numba is missing or the circuit holds a
+    component the kernel does not cover; ``numba`` then refuses with the reason."""
+    if backend not in BACKENDS:
+        raise SolveError(f"unknown right-hand-side backend {backend!r}; choose one of {', '.join(BACKENDS)}")
+    if backend == "numpy":
+        return None
+    kernel = getattr(system, "_compiled_rhs", None)
+    if kernel is None:
+        from . import compiled
+
+        try:
+            kernel = compiled.compile_system(system)
+        except compiled.NotCompilable as exc:
+            if backend == "numba":
+                raise SolveError(f"the numba backend cannot run this circuit: {exc}") from None
+            kernel = False
+        system._compiled_rhs = kernel
+    return kernel or None
+
+
+class _Inputs:
+    """The loads, source flows and road input of one integration segment (between two input
+    discontinuities). Inputs that cannot change inside the segment are evaluated once."""
+
+    def __init__(self, system, scenario, ta: float, tb: float):
+        self.tm = tm = 0.5 * (ta + tb)
+        self.scenario = scenario
+        self.names = system.source_names
+        self.corners = system.mech.corner_names
+        self.f_ext = scenario.generalised_loads(tm, system.mech.n)
+        self.steady_flows = not any(n in scenario.flows for n in self.names)
+        self.q_src = scenario.source_flows(tm, self.names, tm) if self.steady_flows else None
+        self.flat = not scenario.road
+
+    def flows(self, t):
+        return self.q_src if self.steady_flows else self.scenario.source_flows(t, self.names, self.tm)
+
+    def road(self, t):
+        return None if self.flat else self.scenario.road_input(t, self.corners, self.tm)
+
+
+class _CvodeStepper:
+    """SUNDIALS CVODE (through scikit-sundae) behind the step-by-step interface of scipy's
+    ``OdeSolver``: ``step()``, ``t``, ``y``, ``status``, ``sample(ts)`` and the counters.
+
+    Each ``step()`` is one internal CVODE step (``onestep`` mode, never past the segment end);
+    ``sample`` interpolates inside the last step with CVODE's own interpolant. ``perm`` is the
+    order in which CVODE sees the states (``rhs_into``, ``jac_into`` and ``pattern`` are in that
+    order); ``t``, ``y`` and ``sample`` are in the system's order."""
+
+    def __init__(self, rhs_into, jac_into, t0, y0, t_bound, opts, atol, pattern, linear, perm):
+        from sksundae.cvode import CVODE
+
+        self.nfev_outside = 0  # rhs calls made by our own Jacobian, which CVODE does not count
+        options = dict(
+            method="BDF",
+            rtol=opts.rtol,
+            atol=np.asarray(atol)[perm],
+            max_order=opts.max_order,
+            max_num_steps=1_000_000,
+            max_step=opts.max_step if np.isfinite(opts.max_step) else 0.0,
+            linsolver=linear,
+        )
+        if jac_into is None:  # CVODE's difference quotients over the pattern (sksundae's grouped routine)
+            options["sparsity"] = pattern
+        if linear == "band":
+            coo = pattern.tocoo()
+            options.update(lband=int(max(0, (coo.row - coo.col).max())), uband=int(max(0, (coo.col - coo.row).max())))
+        if jac_into is not None:
+            options["jacfn"] = jac_into
+        self._perm, self._iperm = perm, np.argsort(perm)
+        self._cv = CVODE(rhs_into, **options)
+        r = self._cv.init_step(t0, np.asarray(y0, dtype=float)[perm])
+        if not r.success:
+            raise RuntimeError(r.message)
+        self.t, self.y = t0, np.array(y0, dtype=float)
+        self.t_bound = t_bound
+        self.status = "running"
+        self.nfev = self.njev = self.nlu = 0
+
+    def step(self):
+        r = self._cv.step(self.t_bound, method="onestep", tstop=self.t_bound)
+        self.nfev, self.njev = int(r.nfev), int(r.njev)
+        if not r.success:
+            self.status = "failed"
+            return r.message
+        self.t = float(r.t)
+        self.y = r.y[self._iperm]
+        if self.t >= self.t_bound:
+            self.status = "finished"
+        return None
+
+    def sample(self, ts):
+        out = np.empty((len(ts), len(self.y)))
+        for k, tk in enumerate(ts):
+            out[k] = self._cv.step(float(tk)).y[self._iperm] if tk < self.t else self.y
+        return out
+
+
+def band_order(pattern) -> np.ndarray:
+    """The states in reverse Cuthill-McKee order of the Jacobian's graph: ``pattern[perm][:, perm]``
+    is a narrow band (half car: half-bandwidth 24 of 152 states; full car 54 of 346)."""
+    sym = (pattern + pattern.T).tocsr()
+    return np.asarray(reverse_cuthill_mckee(sym, symmetric_mode=True), dtype=int)
+
+
 def integrate_scenario(system, scenario, options: SolverOptions | None = None, y0=None, progress=None):
     """Integrate; returns (t_out, Y_out, stats). Y_out rows are states at the output times."""
     opts = options or SolverOptions()
     if opts.method not in METHODS:
         raise SolveError(f"unknown integration method {opts.method!r}; choose one of {', '.join(METHODS)}")
+    if opts.linear_solver not in LINEAR_SOLVERS:
+        raise SolveError(f"unknown linear solver {opts.linear_solver!r}; choose one of {', '.join(LINEAR_SOLVERS)}")
+    kernel = rhs_backend(system, opts.backend)
+    rhs = system.rhs if kernel is None else kernel.rhs
     y = system.initial_state() if y0 is None else np.array(y0, dtype=float)
     grid = _output_grid(scenario.end_time, scenario.output_interval)
     Y = np.full((len(grid), len(y)), np.nan)
     Y[0] = y
     filled = 1
-    stats = RunStats(method=opts.method)
+    stats = RunStats(method=opts.method, backend="numba" if kernel is not None else "numpy")
     atol = system.atol(opts.atol_scale)
     sparsity = system.jac_sparsity()
+    pattern = kernel.jac_pattern if kernel is not None else sparsity.tocsc()
+    pattern.sort_indices()
+    linear = opts.linear_solver
+    if linear == "auto":
+        linear = "band"
     edges = [0.0] + scenario.breakpoints() + [scenario.end_time]
-    n_dof = system.mech.n
-    names = system.source_names
-    corners = system.mech.corner_names
     t0_wall = _time.perf_counter()
     t = 0.0
     solver = None
     bad: dict = {}
     try:
-        f0 = scenario.generalised_loads(0.0, n_dof)
-        dy0 = _safe_rates(
-            lambda tt, yy: system.rhs(tt, yy, f0, scenario.source_flows(tt, names), scenario.road_input(tt, corners)),
-            0.0,
-            y,
-        )
+        first = _Inputs(system, scenario, 0.0, edges[1])
+        dy0 = _safe_rates(lambda tt, yy: system.rhs(tt, yy, first.f_ext, first.flows(tt), first.road(tt)), 0.0, y)
         if not (np.all(np.isfinite(y)) and np.all(np.isfinite(dy0))):
             stats.status = "failed"
             stats.message = "the initial state is not finite: " + divergence_message(system, 0.0, y, dy0)
@@ -164,12 +301,10 @@ def integrate_scenario(system, scenario, options: SolverOptions | None = None, y
         for ta, tb in zip(edges[:-1], edges[1:]):
             if tb <= ta:
                 continue
-            tm = 0.5 * (ta + tb)
-            f_ext = scenario.generalised_loads(tm, n_dof)
+            inp = _Inputs(system, scenario, ta, tb)
 
-            def fun(tt, yy, f_ext=f_ext, tm=tm):
-                road = scenario.road_input(tt, corners, tm)
-                dy = system.rhs(tt, yy, f_ext, scenario.source_flows(tt, names, tm), road)
+            def fun(tt, yy, inp=inp):
+                dy = rhs(tt, yy, inp.f_ext, inp.flows(tt), inp.road(tt))
                 if not bad and not np.isfinite(dy).all():  # the first non-finite rate since the last step
                     bad.update(t=tt, y=np.array(yy), dy=np.array(dy))
                 return dy
@@ -180,42 +315,48 @@ def integrate_scenario(system, scenario, options: SolverOptions | None = None, y
                     return divergence_message(system, bad["t"], bad["y"], bad["dy"])
                 return divergence_message(system, solver.t, solver.y, _safe_rates(fun, solver.t, solver.y))
 
-            kwargs = dict(rtol=opts.rtol, atol=atol, max_step=opts.max_step)
-            if opts.method in ("BDF", "Radau"):
-                kwargs["jac_sparsity"] = sparsity
-            solver = METHODS[opts.method](fun, ta, y, tb, **kwargs)
+            if opts.method == "CVODE":
+                solver = _cvode_stepper(system, kernel, inp, fun, bad, ta, y, tb, opts, atol, pattern, linear)
+            else:
+                kwargs = dict(rtol=opts.rtol, atol=atol, max_step=opts.max_step)
+                if opts.method in ("BDF", "Radau"):
+                    kwargs["jac_sparsity"] = sparsity
+                solver = SCIPY_METHODS[opts.method](fun, ta, y, tb, **kwargs)
             y_end = y
             stats.segments += 1
-            while solver.status == "running":
-                try:
-                    with np.errstate(all="ignore"):
+            with np.errstate(all="ignore"):
+                while solver.status == "running":
+                    try:
                         message = solver.step()
-                except (ArithmeticError, ValueError, np.linalg.LinAlgError, RuntimeError) as exc:
-                    stats.status = "failed"
-                    what = f"{type(exc).__name__}: {exc}"
-                    stats.message = failure(solver) + f"; integrator failed at t = {solver.t:.6g} s ({what})"
-                    raise _Stop from None
-                if solver.status == "failed":
-                    stats.status = "failed"
-                    stats.message = failure(solver) + f"; integrator failed at t = {solver.t:.6g} s: {message}"
-                    raise _Stop
-                bad.clear()
-                stats.steps += 1
-                if not np.all(np.isfinite(solver.y)):
-                    stats.status = "failed"
-                    stats.message = divergence_message(system, solver.t, solver.y)
-                    raise _Stop
-                t = solver.t
-                y_end = solver.y
-                # output samples passed by this step
-                hi = np.searchsorted(grid, t, side="right")
-                if hi > filled:
-                    dense = solver.dense_output()
-                    ts = grid[filled:hi]
-                    Y[filled:hi] = dense(ts).T if len(ts) > 1 else dense(ts[0])[None, :]
-                    filled = hi
-                if progress is not None:
-                    progress(t)
+                    except (ArithmeticError, ValueError, np.linalg.LinAlgError, RuntimeError) as exc:
+                        stats.status = "failed"
+                        what = f"{type(exc).__name__}: {exc}"
+                        stats.message = failure(solver) + f"; integrator failed at t = {solver.t:.6g} s ({what})"
+                        raise _Stop from None
+                    if solver.status == "failed":
+                        stats.status = "failed"
+                        stats.message = failure(solver) + f"; integrator failed at t = {solver.t:.6g} s: {message}"
+                        raise _Stop
+                    if bad and (solver.t > bad["t"] or "times" not in bad):
+                        bad.clear()  # CVODE's trials: only once a step has passed the earliest bad rate
+                    stats.steps += 1
+                    if not np.isfinite(solver.y).all():
+                        stats.status = "failed"
+                        stats.message = divergence_message(system, solver.t, solver.y)
+                        raise _Stop
+                    t = solver.t
+                    y_end = solver.y
+                    if filled < len(grid) and grid[filled] <= t:  # output samples passed by this step
+                        hi = int(np.searchsorted(grid, t, side="right"))
+                        ts = grid[filled:hi]
+                        if isinstance(solver, _CvodeStepper):
+                            Y[filled:hi] = solver.sample(ts)
+                        else:
+                            dense = solver.dense_output()
+                            Y[filled:hi] = dense(ts).T if len(ts) > 1 else dense(ts[0])[None, :]
+                        filled = hi
+                    if progress is not None:
+                        progress(t)
             _count(stats, solver)
             solver = None
             y = y_end
@@ -232,13 +373,69 @@ def integrate_scenario(system, scenario, options: SolverOptions | None = None, y
     return grid[:filled], Y[:filled], stats
 
 
+def _cvode_stepper(system, kernel, inp, fun, bad, ta, y, tb, opts, atol, pattern, linear):
+    """A :class:`_CvodeStepper` for one segment, its right-hand side and Jacobian callbacks bound
+    to the segment's inputs: the compiled kernel in CVODE's state order and its grouped
+    finite-difference Jacobian, or the numpy right-hand side with CVODE's difference quotients
+    over the sparsity pattern. With the band solver CVODE sees the states in :func:`band_order`."""
+    n = system.n_states
+    perm = band_order(pattern) if linear == "band" else np.arange(n)
+    iperm = np.argsort(perm)
+    coo = pattern.tocoo()
+    cv_pattern = sp.csc_matrix((np.ones(coo.nnz), (iperm[coo.row], iperm[coo.col])), shape=(n, n))
+
+    def non_finite(tt, ycv, out):
+        """A non-finite rate: CVODE (which cannot be told so) retries with smaller steps. The
+        earliest such rate is kept; once NON_FINITE_TRIES trial times have given one and no
+        accepted step has passed it, the run fails there (see the step loop)."""
+        if not bad or tt < bad["t"]:
+            bad.update(t=tt, y=np.asarray(ycv)[iperm], dy=np.asarray(out)[iperm])
+        times = bad.setdefault("times", set())
+        times.add(tt)
+        if len(times) >= NON_FINITE_TRIES:
+            raise _NonFinite
+
+    if kernel is None:
+        y_sys = np.empty(n)
+
+        def rhs_into(tt, ycv, out):
+            y_sys[perm] = ycv
+            out[:] = fun(tt, y_sys)[perm]
+            if not np.isfinite(out).all():
+                non_finite(tt, ycv, out)
+
+        return _CvodeStepper(rhs_into, None, ta, y, tb, opts, atol, cv_pattern, linear, perm)
+
+    ordered = kernel.ordered(perm)
+    f_ext = inp.f_ext
+
+    def rhs_into(tt, ycv, out):
+        if not ordered.rhs_into(tt, ycv, out, f_ext, inp.flows(tt), inp.road(tt)):
+            non_finite(tt, ycv, out)
+
+    def jac_into(tt, ycv, fcv, out):
+        ordered.jacobian_into(tt, ycv, fcv, out, f_ext, inp.flows(tt), inp.road(tt))
+        stepper.nfev_outside += kernel.n_groups
+
+    stepper = _CvodeStepper(rhs_into, jac_into, ta, y, tb, opts, atol, cv_pattern, linear, perm)
+    return stepper
+
+
 class _Stop(Exception):
     pass
 
 
+class _NonFinite(ArithmeticError):
+    """Raised from CVODE's right-hand-side callback: the rates stayed non-finite (see
+    ``_cvode_stepper``)."""
+
+    def __str__(self) -> str:
+        return f"the rates stayed non-finite over {NON_FINITE_TRIES} tries with ever smaller steps"
+
+
 def _count(stats: RunStats, solver) -> None:
     if solver is not None:
-        stats.nfev += solver.nfev
+        stats.nfev += solver.nfev + getattr(solver, "nfev_outside", 0)
         stats.njev += solver.njev
         stats.nlu += solver.nlu
 

@@ -65,7 +65,7 @@ def test_saved_run_loads_back_with_units_and_metadata(run_dir):
     assert m["circuit"].endswith("halfcar.yaml") and len(m["circuit_sha256"]) == 64
     assert m["scenario"] == "roll_50kNm" and m["hisnet_version"] == hisnet.__version__
     assert m["scenario_settings"] == {"end_time": 0.15, "output_interval": 0.001}
-    assert m["solver_settings"]["method"] == "Radau" and math.isinf(m["solver_settings"]["max_step"])
+    assert m["solver_settings"]["method"] == "CVODE" and math.isinf(m["solver_settings"]["max_step"])
     assert m["overrides"] == {"nodes.acc1.precharge_pressure": "0.6 MPa"}
     assert m["node_types"]["acc1"] == "accumulator" and m["corners"] == ["left", "right"]
     assert r.solver["status"] == "success"
@@ -186,7 +186,9 @@ def test_solver_failure_exits_3_and_keeps_the_results(halfcar_path, tmp_path, mo
 
     monkeypatch.setattr(hisnet.System, "rhs", failing)
     out = tmp_path / "failed"
-    code, _, err = run_cli("run", halfcar_path, "-s", "roll_50kNm", "--end-time", "0.05", "-o", out)
+    code, _, err = run_cli(
+        "run", halfcar_path, "-s", "roll_50kNm", "--end-time", "0.05", "-o", out, "--backend", "numpy"
+    )
     assert code == EXIT_SOLVER
     assert "error:" in err and "results up to t =" in err
     r = Result.load(out)

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import hisnet
+from hisnet import compiled
 from hisnet.cli import EXIT_INPUT, EXIT_INTERRUPT, EXIT_OK, EXIT_SOLVER, main
 from hisnet.errors import OutputError
 from hisnet.results import Result
@@ -31,24 +32,55 @@ def system(halfcar_path):
     return hisnet.assemble(hisnet.load(halfcar_path))
 
 
-def _poison(monkeypatch, after: float, node: str = "node.right_bottom.p", value=np.nan):
-    """Make the rate of one pressure state non-finite from time ``after`` on."""
+def _patch_rates(monkeypatch, hook):
+    """Pass every right-hand side through ``hook(index, t, dy)`` (``index(name)``: where a state
+    lives in ``dy``) on both backends: the numpy ``System.rhs`` and the compiled kernel, as scipy's
+    methods call it and in CVODE's state order."""
     original = hisnet.System.rhs
 
     def rhs(self, t, y, *args, **kwargs):
-        dy = original(self, t, y, *args, **kwargs)
-        if t > after:
-            dy[self.index(node)] = value
-        return dy
+        return hook(self.index, t, original(self, t, y, *args, **kwargs))
 
     monkeypatch.setattr(hisnet.System, "rhs", rhs)
+    if not compiled.available():
+        return
+    kernel_rhs = compiled.CompiledRHS.rhs
+    ordered_rhs = compiled.OrderedRHS.rhs_into
+
+    def rhs_compiled(self, t, y, *args, **kwargs):
+        return hook(self.index_of, t, kernel_rhs(self, t, y, *args, **kwargs))
+
+    def rhs_ordered(self, t, ycv, out, *args, **kwargs):
+        ordered_rhs(self, t, ycv, out, *args, **kwargs)
+        where = np.argsort(self.perm)
+        hook(lambda name: where[self.base.index_of(name)], t, out)
+        return bool(np.isfinite(out).all())
+
+    monkeypatch.setattr(compiled.CompiledRHS, "rhs", rhs_compiled)
+    monkeypatch.setattr(compiled.OrderedRHS, "rhs_into", rhs_ordered)
 
 
-def test_a_diverging_state_stops_the_run_with_its_name_time_and_line(system, monkeypatch):
+def _poison(monkeypatch, after: float, node: str = "node.right_bottom.p", value=np.nan):
+    """Make the rate of one pressure state non-finite from time ``after`` on."""
+
+    def hook(index, t, dy):
+        if t > after:
+            dy[index(node)] = value
+        return dy
+
+    _patch_rates(monkeypatch, hook)
+
+
+BACKENDS = ["numpy", pytest.param("numba", marks=pytest.mark.skipif(not compiled.available(), reason="no numba"))]
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("method", ["CVODE", "Radau"])
+def test_a_diverging_state_stops_the_run_with_its_name_time_and_line(system, monkeypatch, method, backend):
     _poison(monkeypatch, 0.02)
     sc = system.circuit.scenario("roll_50kNm")
     sc.end_time = float(END)
-    r = hisnet.simulate(system, sc, SolverOptions())
+    r = hisnet.simulate(system, sc, SolverOptions(method=method, backend=backend))
     assert r.solver["status"] == "failed" and not r.success
     msg = r.solver["message"]
     assert "node.right_bottom.p" in msg
@@ -61,26 +93,27 @@ def test_a_diverging_state_stops_the_run_with_its_name_time_and_line(system, mon
         assert np.all(np.isfinite(r[name])), name
 
 
-def test_a_non_finite_start_is_refused_before_the_first_step(system, monkeypatch):
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_a_non_finite_start_is_refused_before_the_first_step(system, monkeypatch, backend):
     _poison(monkeypatch, -1.0, "node.acc1.p", np.inf)
-    r = hisnet.simulate(system, system.circuit.scenario("roll_50kNm"), SolverOptions())
+    r = hisnet.simulate(system, system.circuit.scenario("roll_50kNm"), SolverOptions(backend=backend))
     assert r.solver["status"] == "failed"
     assert r.solver["message"].startswith("the initial state is not finite: the rate of state node.acc1.p became inf")
     assert len(r.time) == 1 and r.solver["t_reached"] == 0.0
 
 
-def test_an_exception_inside_a_step_is_a_failure_not_a_crash(system, monkeypatch):
-    original = hisnet.System.rhs
-
-    def rhs(self, t, y, *args, **kwargs):
+@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("method", ["CVODE", "Radau"])
+def test_an_exception_inside_a_step_is_a_failure_not_a_crash(system, monkeypatch, method, backend):
+    def hook(index, t, dy):
         if t > 0.01:
             raise FloatingPointError("overflow in a family")
-        return original(self, t, y, *args, **kwargs)
+        return dy
 
-    monkeypatch.setattr(hisnet.System, "rhs", rhs)
+    _patch_rates(monkeypatch, hook)
     sc = system.circuit.scenario("roll_50kNm")
     sc.end_time = float(END)
-    r = hisnet.simulate(system, sc, SolverOptions())
+    r = hisnet.simulate(system, sc, SolverOptions(method=method, backend=backend))
     assert r.solver["status"] == "failed"
     assert "FloatingPointError: overflow in a family" in r.solver["message"]
     assert r.time[-1] <= 0.0101 and r.solver["t_reached"] == r.time[-1]
@@ -99,14 +132,12 @@ def test_cli_failure_writes_the_results_up_to_the_failure(halfcar_path, tmp_path
 
 
 def test_cli_interrupt_writes_what_it_computed_and_says_so(halfcar_path, tmp_path, monkeypatch):
-    original = hisnet.System.rhs
-
-    def rhs(self, t, y, *args, **kwargs):
+    def hook(index, t, dy):
         if t > 0.015:
             raise KeyboardInterrupt
-        return original(self, t, y, *args, **kwargs)
+        return dy
 
-    monkeypatch.setattr(hisnet.System, "rhs", rhs)
+    _patch_rates(monkeypatch, hook)
     out = tmp_path / "stopped"
     code, _, err = run_cli("run", halfcar_path, "-s", "roll_50kNm", "--end-time", END, "-o", out, "-q")
     assert code == EXIT_INTERRUPT

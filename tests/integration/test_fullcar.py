@@ -242,7 +242,10 @@ def two_half_cars(halfcar_text: str) -> str:
 
 
 def test_two_identical_half_cars_are_exactly_the_half_car(halfcar_path):
-    options = SolverOptions(rtol=1e-6, atol_scale=1e-6)
+    # Radau: its steps and Newton iterates are those of the half car (an RMS norm over duplicated
+    # states); CVODE's band LU orders the doubled system differently, so its iterates differ
+    # within the tolerance (4e-5 of the pressure swing), which would hide what this test checks
+    options = SolverOptions(method="Radau", rtol=1e-6, atol_scale=1e-6)
     half = hisnet.assemble(hisnet.load(halfcar_path))
     full = hisnet.assemble(hisnet.loads(two_half_cars(halfcar_path.read_text()), file="two_half_cars.yaml"))
     assert full.mech.has_pitch and len(full.circuit_members) == 4

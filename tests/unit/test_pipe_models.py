@@ -110,7 +110,8 @@ def test_resistive_inertive_step_response(friction):
     system = rig(tank(2.1), tank(2.0), f"model: resistive_inertive, friction: {friction}", end=0.25)
     kinds = system.layout.count_by_kind()
     assert kinds["flow"] == 1 and kinds.get("friction", 0) == (5 if friction == "unsteady" else 0)
-    result = hisnet.simulate(system, "hold", hisnet.SolverOptions(rtol=1e-8, atol_scale=1e-8))
+    # BDF2's global error is a few times its local tolerance: 1e-9 keeps it below the 1e-6 bound
+    result = hisnet.simulate(system, "hold", hisnet.SolverOptions(rtol=1e-9, atol_scale=1e-9))
     t, q = result.time, result["edge.line.q"]
     R = poiseuille(system)
     inertance = system.rho_ref * 1.5 / (math.pi * 7.07e-3**2 / 4)

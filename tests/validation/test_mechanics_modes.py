@@ -157,7 +157,10 @@ def free_vibration(velocity_q: np.ndarray, end_time: float):
     for name, v in zip(HISNET_DOFS, velocity_q):
         y0[s.index(f"{name}.dot")] = v
     scenario = Scenario("free", end_time=end_time, output_interval=1e-3)
-    r = hisnet.simulate(s, scenario, hisnet.SolverOptions(rtol=1e-8, atol_scale=1e-8), y0=y0)
+    # Radau (order 5): an undamped ring of up to ten periods held to 1e-4 of its amplitude; BDF2's
+    # numerical damping and phase lag reach 6e-4 over those periods even at rtol 1e-8
+    options = hisnet.SolverOptions(method="Radau", rtol=1e-8, atol_scale=1e-8)
+    r = hisnet.simulate(s, scenario, options, y0=y0)
     assert r.success, r.solver["message"]
     return r
 
