@@ -47,6 +47,8 @@ from .errors import SolveError
 SCIPY_METHODS = {"BDF": integrate.BDF, "Radau": integrate.Radau, "LSODA": integrate.LSODA}
 METHODS = ("CVODE",) + tuple(SCIPY_METHODS)
 BACKENDS = ("auto", "numba", "numpy")
+#: seeded shuffles tried by :func:`band_order` (a few milliseconds, once per system)
+BAND_TRIES = 200
 #: non-finite right-hand sides CVODE may meet, retrying smaller steps, before the run fails
 NON_FINITE_TRIES = 20
 LINEAR_SOLVERS = ("auto", "band", "dense")
@@ -257,11 +259,29 @@ class _CvodeStepper:
         return out
 
 
-def band_order(pattern) -> np.ndarray:
-    """The states in reverse Cuthill-McKee order of the Jacobian's graph: ``pattern[perm][:, perm]``
-    is a narrow band (half car: half-bandwidth 24 of 152 states; full car 54 of 346)."""
+def band_order(pattern, tries: int = BAND_TRIES) -> np.ndarray:
+    """The states in an order that turns the Jacobian's ``pattern`` into a narrow band:
+    ``pattern[perm][:, perm]`` has the fewest band LU operations (``l*(l+u)`` for lower and upper
+    half-bandwidths ``l``, ``u``) among reverse Cuthill-McKee orders of the pattern's graph started
+    from the given order and from ``tries`` seeded shuffles of it (RCM's result depends on the
+    order it meets ties in). Half car: half-bandwidths 12 and 14 of 152 states (24 from the given
+    order alone); full car 48 of 346."""
+    n = pattern.shape[0]
+    coo = pattern.tocoo()
     sym = (pattern + pattern.T).tocsr()
-    return np.asarray(reverse_cuthill_mckee(sym, symmetric_mode=True), dtype=int)
+    rng = np.random.default_rng(0)
+    best, best_cost = None, None
+    for k in range(tries + 1):
+        start = np.arange(n) if k == 0 else rng.permutation(n)
+        shuffled = sym[start][:, start]
+        perm = start[np.asarray(reverse_cuthill_mckee(shuffled, symmetric_mode=True), dtype=int)]
+        iperm = np.argsort(perm)
+        r, c = iperm[coo.row], iperm[coo.col]
+        lower, upper = int(max(0, (r - c).max(initial=0))), int(max(0, (c - r).max(initial=0)))
+        cost = lower * (lower + upper)
+        if best_cost is None or cost < best_cost:
+            best, best_cost = perm, cost
+    return best
 
 
 def integrate_scenario(system, scenario, options: SolverOptions | None = None, y0=None, progress=None):
@@ -379,7 +399,12 @@ def _cvode_stepper(system, kernel, inp, fun, bad, ta, y, tb, opts, atol, pattern
     finite-difference Jacobian, or the numpy right-hand side with CVODE's difference quotients
     over the sparsity pattern. With the band solver CVODE sees the states in :func:`band_order`."""
     n = system.n_states
-    perm = band_order(pattern) if linear == "band" else np.arange(n)
+    if linear == "band":
+        perm = getattr(system, "_band_order", None)
+        if perm is None:
+            perm = system._band_order = band_order(pattern)
+    else:
+        perm = np.arange(n)
     iperm = np.argsort(perm)
     coo = pattern.tocoo()
     cv_pattern = sp.csc_matrix((np.ones(coo.nnz), (iperm[coo.row], iperm[coo.col])), shape=(n, n))
