@@ -113,6 +113,13 @@ def _print_run_summary(result, out) -> None:
         + f"wall {s['wall_s']:.2f} s",
         file=out,
     )
+    if s.get("fallbacks"):
+        times = ", ".join(f"{t:g}" for t in s.get("fallback_times", []))
+        print(
+            f"  note: a closed circuit lost fluid mass in CVODE's steps; Radau redid {s['fallbacks']} segment(s) "
+            f"from t = {times} s (hisnet/solve.py, _MassGuard)",
+            file=out,
+        )
 
 
 def _parse_overrides(items: list[str] | None) -> dict:

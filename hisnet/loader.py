@@ -53,6 +53,14 @@ SOLVER_PARAMS = (
         high=5,
     ),
     Param(
+        "steps_per_cycle",
+        "dimensionless",
+        "CVODE's fewest steps per period of the vehicle's fastest mechanical mode (0: no such bound); "
+        "BDF2's phase error grows as (omega*h)^2",
+        default=40.0,
+        low=0.0,
+    ),
+    Param(
         "backend",
         "choice",
         "right-hand side: `numba` (compiled), `numpy`, or `auto` (numba where installed)",

@@ -25,7 +25,7 @@ metadata.
 ``meta`` holds: ``circuit`` (the circuit file as given), ``circuit_sha256`` (of its text),
 ``circuit_name``, ``scenario``, ``scenario_settings`` (``end_time``, ``output_interval``, s),
 ``hisnet_version``, ``solver_settings`` (``method``, ``rtol``, ``atol_scale``, ``max_step``, ``max_order``,
-``backend``, ``linear_solver``),
+``backend``, ``linear_solver``, ``steps_per_cycle``),
 ``n_states``, ``node_types`` (node name -> YAML type), ``corners``, ``warnings`` (the circuit's
 warnings, then the run's hard-physics events: :mod:`hisnet.events`), ``events`` (those events as
 data: ``kind``, ``path``, ``time``, ``message``), ``created`` (UTC, ISO 8601) and ``run_id``.
@@ -167,6 +167,7 @@ class Result:
                 "max_order": options.max_order,
                 "backend": options.backend,
                 "linear_solver": options.linear_solver,
+                "steps_per_cycle": options.steps_per_cycle,
             },
             "n_states": system.n_states,
             "node_types": {name: el.type for name, el in circuit.nodes.items()},

@@ -35,7 +35,7 @@ and the samples up to the last good step are kept.
 from __future__ import annotations
 
 import time as _time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
@@ -47,6 +47,8 @@ from .errors import SolveError
 SCIPY_METHODS = {"BDF": integrate.BDF, "Radau": integrate.Radau, "LSODA": integrate.LSODA}
 METHODS = ("CVODE",) + tuple(SCIPY_METHODS)
 BACKENDS = ("auto", "numba", "numpy")
+#: fluid-mass loss of a closed circuit, in units of rtol, beyond which a CVODE segment is redone
+MASS_DRIFT_PER_RTOL = 50.0
 #: seeded shuffles tried by :func:`band_order` (a few milliseconds, once per system)
 BAND_TRIES = 200
 #: non-finite right-hand sides CVODE may meet, retrying smaller steps, before the run fails
@@ -63,7 +65,9 @@ class SolverOptions:
     picks the right-hand side (``numba``: the compiled kernel of :mod:`hisnet.compiled`, ``numpy``:
     :meth:`hisnet.assembly.System.rhs`, ``auto``: numba where it is installed and covers the
     circuit); ``linear_solver`` CVODE's (``band``, the default: LU of a band after reordering the
-    states, see :func:`band_order`; ``dense``).
+    states, see :func:`band_order`; ``dense``). ``steps_per_cycle`` bounds CVODE's step to that
+    fraction of the period of the vehicle's fastest mechanical mode (:func:`cycle_step`; 0: no
+    bound besides ``max_step``).
     """
 
     method: str = "CVODE"
@@ -73,10 +77,11 @@ class SolverOptions:
     max_order: int = 2
     backend: str = "auto"
     linear_solver: str = "auto"
+    steps_per_cycle: float = 40.0
 
     @classmethod
     def from_circuit(cls, circuit, **overrides) -> SolverOptions:
-        keys = ("method", "rtol", "atol_scale", "max_step", "max_order", "backend", "linear_solver")
+        keys = ("method", "rtol", "atol_scale", "max_step", "max_order", "backend", "linear_solver", "steps_per_cycle")
         base = {k: circuit.solver[k] for k in keys if k in circuit.solver}
         base.update({k: v for k, v in overrides.items() if v is not None})
         return cls(**base)
@@ -91,6 +96,9 @@ class RunStats:
     nlu: int = 0
     steps: int = 0
     segments: int = 0
+    #: segments CVODE handed to Radau when a closed circuit lost fluid mass (see _MassGuard)
+    fallbacks: int = 0
+    fallback_times: list = field(default_factory=list)
     wall_s: float = 0.0
     success: bool = False
     status: str = "running"  # "success", "failed", "interrupted"
@@ -210,7 +218,7 @@ class _CvodeStepper:
     order in which CVODE sees the states (``rhs_into``, ``jac_into`` and ``pattern`` are in that
     order); ``t``, ``y`` and ``sample`` are in the system's order."""
 
-    def __init__(self, rhs_into, jac_into, t0, y0, t_bound, opts, atol, pattern, linear, perm):
+    def __init__(self, rhs_into, jac_into, t0, y0, t_bound, opts, atol, pattern, linear, perm, max_step):
         from sksundae.cvode import CVODE
 
         self.nfev_outside = 0  # rhs calls made by our own Jacobian, which CVODE does not count
@@ -220,7 +228,7 @@ class _CvodeStepper:
             atol=np.asarray(atol)[perm],
             max_order=opts.max_order,
             max_num_steps=1_000_000,
-            max_step=opts.max_step if np.isfinite(opts.max_step) else 0.0,
+            max_step=max_step if np.isfinite(max_step) else 0.0,
             linsolver=linear,
         )
         if jac_into is None:  # CVODE's difference quotients over the pattern (sksundae's grouped routine)
@@ -257,6 +265,29 @@ class _CvodeStepper:
         for k, tk in enumerate(ts):
             out[k] = self._cv.step(float(tk)).y[self._iperm] if tk < self.t else self.y
         return out
+
+
+def cycle_step(system, steps_per_cycle: float) -> float:
+    """The largest step that puts ``steps_per_cycle`` steps in a period of the vehicle's fastest
+    undamped mechanical mode (springs and tyres, :meth:`hisnet.vehicle.Mechanics.stiffness_matrix`;
+    about 10.6 Hz, wheel hop, on the paper's cars), or infinity for 0.
+
+    Why: BDF2 (CVODE at order 2) lags the phase of an oscillation by about ``(omega*h)^2/3`` of its
+    frequency. Where nothing else limits the step (the slow ring-down after a pulse, which the
+    effective stiffness and damping are fitted to), its error control lets ``h`` grow to 25 ms on the
+    half car, which lowers the fitted roll stiffness by 2.9 % and the full car's bounce stiffness by
+    4 %; at 40 steps per wheel-hop period (2.4 ms) both are within 0.2 % of a tight Radau run
+    (``tests/unit/test_cvode.py``), for 20 % more steps on the half car and 10 % on the full car."""
+    if not steps_per_cycle:
+        return float("inf")
+    f = getattr(system, "_fastest_mode", None)
+    if f is None:
+        from scipy.linalg import eigh
+
+        mech = system.mech
+        lam = eigh(mech.stiffness_matrix(), mech.mass_matrix(), eigvals_only=True)
+        f = system._fastest_mode = float(np.sqrt(max(lam.max(), 0.0)) / (2.0 * np.pi))
+    return float("inf") if f <= 0 else 1.0 / (steps_per_cycle * f)
 
 
 def band_order(pattern, tries: int = BAND_TRIES) -> np.ndarray:
@@ -297,7 +328,7 @@ def integrate_scenario(system, scenario, options: SolverOptions | None = None, y
     grid = _output_grid(scenario.end_time, scenario.output_interval)
     Y = np.full((len(grid), len(y)), np.nan)
     Y[0] = y
-    filled = 1
+    pos = {"filled": 1, "t": 0.0}  # samples written and time reached, kept when a step fails
     stats = RunStats(method=opts.method, backend="numba" if kernel is not None else "numpy")
     atol = system.atol(opts.atol_scale)
     sparsity = system.jac_sparsity()
@@ -307,8 +338,8 @@ def integrate_scenario(system, scenario, options: SolverOptions | None = None, y
     if linear == "auto":
         linear = "band"
     edges = [0.0] + scenario.breakpoints() + [scenario.end_time]
+    guard = _MassGuard(system, opts.rtol) if opts.method == "CVODE" else None
     t0_wall = _time.perf_counter()
-    t = 0.0
     solver = None
     bad: dict = {}
     try:
@@ -335,48 +366,34 @@ def integrate_scenario(system, scenario, options: SolverOptions | None = None, y
                     return divergence_message(system, bad["t"], bad["y"], bad["dy"])
                 return divergence_message(system, solver.t, solver.y, _safe_rates(fun, solver.t, solver.y))
 
+            def scipy_solver(t_start, y_start, method, fun=fun, tb=tb):
+                kwargs = dict(rtol=opts.rtol, atol=atol, max_step=opts.max_step)
+                if method in ("BDF", "Radau"):
+                    kwargs["jac_sparsity"] = sparsity
+                return SCIPY_METHODS[method](fun, t_start, y_start, tb, **kwargs)
+
             if opts.method == "CVODE":
                 solver = _cvode_stepper(system, kernel, inp, fun, bad, ta, y, tb, opts, atol, pattern, linear)
             else:
-                kwargs = dict(rtol=opts.rtol, atol=atol, max_step=opts.max_step)
-                if opts.method in ("BDF", "Radau"):
-                    kwargs["jac_sparsity"] = sparsity
-                solver = SCIPY_METHODS[opts.method](fun, ta, y, tb, **kwargs)
-            y_end = y
+                solver = scipy_solver(ta, y, opts.method)
             stats.segments += 1
-            with np.errstate(all="ignore"):
-                while solver.status == "running":
-                    try:
-                        message = solver.step()
-                    except (ArithmeticError, ValueError, np.linalg.LinAlgError, RuntimeError) as exc:
-                        stats.status = "failed"
-                        what = f"{type(exc).__name__}: {exc}"
-                        stats.message = failure(solver) + f"; integrator failed at t = {solver.t:.6g} s ({what})"
-                        raise _Stop from None
-                    if solver.status == "failed":
-                        stats.status = "failed"
-                        stats.message = failure(solver) + f"; integrator failed at t = {solver.t:.6g} s: {message}"
-                        raise _Stop
-                    if bad and (solver.t > bad["t"] or "times" not in bad):
-                        bad.clear()  # CVODE's trials: only once a step has passed the earliest bad rate
-                    stats.steps += 1
-                    if not np.isfinite(solver.y).all():
-                        stats.status = "failed"
-                        stats.message = divergence_message(system, solver.t, solver.y)
-                        raise _Stop
-                    t = solver.t
-                    y_end = solver.y
-                    if filled < len(grid) and grid[filled] <= t:  # output samples passed by this step
-                        hi = int(np.searchsorted(grid, t, side="right"))
-                        ts = grid[filled:hi]
-                        if isinstance(solver, _CvodeStepper):
-                            Y[filled:hi] = solver.sample(ts)
-                        else:
-                            dense = solver.dense_output()
-                            Y[filled:hi] = dense(ts).T if len(ts) > 1 else dense(ts[0])[None, :]
-                        filled = hi
-                    if progress is not None:
-                        progress(t)
+            y_end = y
+            check = guard if isinstance(solver, _CvodeStepper) else None
+            if check is not None:
+                check.start(ta, y, pos["filled"])
+            while True:
+                try:
+                    y_end = _advance(solver, system, stats, Y, grid, pos, bad, failure, progress, check)
+                    break
+                except _Rollback:
+                    # CVODE accepted steps that lost fluid mass: Radau takes over from the last
+                    # sample that held it, to the end of this segment
+                    _count(stats, solver)
+                    t_good, y_good, pos["filled"] = check.t_good, check.y_good, check.filled_good
+                    Y[pos["filled"] :] = np.nan
+                    stats.fallbacks += 1
+                    stats.fallback_times.append(round(float(check.t_bad), 6))
+                    solver, check = scipy_solver(t_good, y_good, "Radau"), None
             _count(stats, solver)
             solver = None
             y = y_end
@@ -387,10 +404,124 @@ def integrate_scenario(system, scenario, options: SolverOptions | None = None, y
     except KeyboardInterrupt:
         _count(stats, solver)
         stats.status = "interrupted"
-        stats.message = f"interrupted by the user at t = {t:.6g} s"
+        stats.message = f"interrupted by the user at t = {pos['t']:.6g} s"
     stats.wall_s = _time.perf_counter() - t0_wall
+    filled = pos["filled"]
     stats.t_reached = float(grid[filled - 1]) if stats.status != "success" else scenario.end_time
     return grid[:filled], Y[:filled], stats
+
+
+def _advance(solver, system, stats, Y, grid, pos, bad, failure, progress, check):
+    """Step ``solver`` to the end of its segment, writing the output samples it passes into ``Y``
+    (``pos["filled"]`` of them are written, ``pos["t"]`` is the time reached: both stay current
+    when a step fails); returns the last state. Raises _Stop on a failure, _Rollback when
+    ``check`` (a :class:`_MassGuard`, or None) finds a closed circuit's fluid mass lost."""
+    y_end = solver.y
+    with np.errstate(all="ignore"):
+        while solver.status == "running":
+            try:
+                message = solver.step()
+            except (ArithmeticError, ValueError, np.linalg.LinAlgError, RuntimeError) as exc:
+                stats.status = "failed"
+                what = f"{type(exc).__name__}: {exc}"
+                stats.message = failure(solver) + f"; integrator failed at t = {solver.t:.6g} s ({what})"
+                raise _Stop from None
+            if solver.status == "failed":
+                stats.status = "failed"
+                stats.message = failure(solver) + f"; integrator failed at t = {solver.t:.6g} s: {message}"
+                raise _Stop
+            if bad and (solver.t > bad["t"] or "times" not in bad):
+                bad.clear()  # CVODE's trials: only once a step has passed the earliest bad rate
+            stats.steps += 1
+            if not np.isfinite(solver.y).all():
+                stats.status = "failed"
+                stats.message = divergence_message(system, solver.t, solver.y)
+                raise _Stop
+            t = pos["t"] = solver.t
+            y_end = solver.y
+            filled = pos["filled"]
+            if filled < len(grid) and grid[filled] <= t:  # output samples passed by this step
+                hi = int(np.searchsorted(grid, t, side="right"))
+                ts = grid[filled:hi]
+                if isinstance(solver, _CvodeStepper):
+                    Y[filled:hi] = solver.sample(ts)
+                else:
+                    dense = solver.dense_output()
+                    Y[filled:hi] = dense(ts).T if len(ts) > 1 else dense(ts[0])[None, :]
+                pos["filled"] = hi
+                if check is not None:
+                    check.sample(grid, Y, hi)
+            if progress is not None:
+                progress(t)
+    if check is not None:
+        check.end(pos["t"], y_end, pos["filled"])
+    return y_end
+
+
+class _Rollback(Exception):
+    pass
+
+
+class _MassGuard:
+    """The fluid mass of every closed circuit (no flow source, no reservoir), which the equations
+    conserve exactly, checked on CVODE's output every ``every`` samples and at each segment end.
+
+    Why: CVODE's modified Newton iteration keeps a Jacobian over many steps and judges convergence
+    by the size of its corrections. Where a node's compliance collapses within a step (an
+    accumulator emptying: dm/dp falls some 1e5-fold across its 2 % band) a stale Jacobian gives
+    corrections too small to notice, and a step can be accepted that does not satisfy the
+    equations (seen on the half car with its accumulator precharged to 1.6 MPa: a circuit lost 73 %
+    of its fluid). Such a loss, beyond ``MASS_DRIFT_PER_RTOL`` times the tolerance, rolls the
+    segment back to the last sample that held the mass, and Radau takes over to its end."""
+
+    def __init__(self, system, rtol: float, every: int = 10):
+        self.system = system
+        self.every = every
+        n_c = len(system.circuit_members) if hasattr(system, "circuit_members") else 0
+        open_ = np.zeros(n_c, dtype=bool)
+        if system.n_p and n_c:
+            circ = system.fluid_circuit
+            if len(system.source_nodes):
+                open_[circ[system.source_nodes]] = True
+            for a, z in zip(system.flow_from, system.flow_to):  # an edge to a fixed pressure
+                if (a >= system.n_p) != (z >= system.n_p):
+                    open_[circ[min(a, z)]] = True
+        self.closed = ~open_
+        self.tol = max(MASS_DRIFT_PER_RTOL * rtol, 1e-6)
+        self.m0 = None
+
+    @property
+    def active(self) -> bool:
+        return bool(self.closed.any())
+
+    def _holds(self, y) -> bool:
+        m = self.system.fluid_mass(y)
+        if self.m0 is None:
+            self.m0 = m
+        drift = np.abs(m - self.m0)[self.closed] / np.abs(self.m0[self.closed])
+        return bool(np.all(drift <= self.tol))
+
+    def start(self, t, y, filled):
+        self.t_good, self.y_good, self.filled_good = t, np.array(y), filled
+        self.last = filled
+        if self.m0 is None and self.active:
+            self._holds(y)
+
+    def sample(self, grid, Y, filled):
+        if not self.active or filled - self.last < self.every:
+            return
+        self.last = filled
+        k = filled - 1
+        if self._holds(Y[k]):
+            self.t_good, self.y_good, self.filled_good = float(grid[k]), Y[k].copy(), filled
+        else:
+            self.t_bad = float(grid[k])
+            raise _Rollback
+
+    def end(self, t, y, filled):
+        if self.active and not self._holds(y):
+            self.t_bad = float(t)
+            raise _Rollback
 
 
 def _cvode_stepper(system, kernel, inp, fun, bad, ta, y, tb, opts, atol, pattern, linear):
@@ -399,6 +530,7 @@ def _cvode_stepper(system, kernel, inp, fun, bad, ta, y, tb, opts, atol, pattern
     finite-difference Jacobian, or the numpy right-hand side with CVODE's difference quotients
     over the sparsity pattern. With the band solver CVODE sees the states in :func:`band_order`."""
     n = system.n_states
+    max_step = min(opts.max_step, cycle_step(system, opts.steps_per_cycle))
     if linear == "band":
         perm = getattr(system, "_band_order", None)
         if perm is None:
@@ -429,7 +561,7 @@ def _cvode_stepper(system, kernel, inp, fun, bad, ta, y, tb, opts, atol, pattern
             if not np.isfinite(out).all():
                 non_finite(tt, ycv, out)
 
-        return _CvodeStepper(rhs_into, None, ta, y, tb, opts, atol, cv_pattern, linear, perm)
+        return _CvodeStepper(rhs_into, None, ta, y, tb, opts, atol, cv_pattern, linear, perm, max_step)
 
     ordered = kernel.ordered(perm)
     f_ext = inp.f_ext
@@ -442,7 +574,7 @@ def _cvode_stepper(system, kernel, inp, fun, bad, ta, y, tb, opts, atol, pattern
         ordered.jacobian_into(tt, ycv, fcv, out, f_ext, inp.flows(tt), inp.road(tt))
         stepper.nfev_outside += kernel.n_groups
 
-    stepper = _CvodeStepper(rhs_into, jac_into, ta, y, tb, opts, atol, cv_pattern, linear, perm)
+    stepper = _CvodeStepper(rhs_into, jac_into, ta, y, tb, opts, atol, cv_pattern, linear, perm, max_step)
     return stepper
 
 

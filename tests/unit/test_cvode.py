@@ -77,7 +77,7 @@ def test_numba_and_numpy_right_hand_sides_take_the_same_path(half):
     tb, Yb, sb = integrate_scenario(half, sc, SolverOptions(backend="numpy"))
     assert sa.backend == "numba" and sb.backend == "numpy"
     a, b = peaks(half, ta, Ya), peaks(half, tb, Yb)
-    for k in a:
+    for k in ("roll", "node.right_top.p"):  # the first peaks (left_top still rises at 0.25 s)
         assert a[k] == pytest.approx(b[k], rel=1e-3), k
     assert abs(sa.steps - sb.steps) < 0.1 * sb.steps
 
@@ -101,3 +101,51 @@ def test_unknown_settings_are_refused(half):
         integrate_scenario(half, sc, SolverOptions(linear_solver="sparse"))
     with pytest.raises(hisnet.SolveError, match="backend"):
         integrate_scenario(half, sc, SolverOptions(backend="fortran"))
+
+
+def test_the_cycle_bound_keeps_bdf2_phase_lag_out_of_the_fitted_stiffness(half):
+    """After the pulse BDF2's error control would stretch the step to ~25 ms, where its phase lag,
+    about (omega*h)^2/3, lowers the fitted roll stiffness by ~3 %; 40 steps per wheel-hop period
+    (the default) keep the fit within 0.5 % of a tight Radau run."""
+    from hisnet.analysis import fit_transient
+    from hisnet.solve import cycle_step
+
+    assert cycle_step(half, 40.0) == pytest.approx(1.0 / (40.0 * 10.57), rel=2e-3)  # wheel hop 10.57 Hz
+    assert cycle_step(half, 0.0) == float("inf")
+    ref = fit_transient(hisnet.simulate(half, "roll_50kNm", SolverOptions(method="Radau", rtol=1e-6)), "roll")
+    bounded = fit_transient(hisnet.simulate(half, "roll_50kNm", SolverOptions()), "roll")
+    free = fit_transient(hisnet.simulate(half, "roll_50kNm", SolverOptions(steps_per_cycle=0)), "roll")
+    assert bounded.effective_stiffness == pytest.approx(ref.effective_stiffness, rel=5e-3)
+    assert bounded.fit.damping_ratio == pytest.approx(ref.fit.damping_ratio, rel=5e-3)
+    assert free.effective_stiffness < ref.effective_stiffness * (1 - 1.5e-2)
+
+
+def test_a_step_that_loses_fluid_mass_is_redone_and_the_mass_holds(halfcar_path):
+    """An accumulator precharged near the static pressure empties during the roll pulse: its
+    node's compliance falls some 1e5-fold within the 2 % band, where CVODE's modified Newton
+    iteration, on a Jacobian from before, accepted steps that lost 73 % of a circuit's fluid. The
+    mass guard finds the loss and Radau redoes the segment; the run then holds every closed
+    circuit's mass and empties the accumulator to the vapour pressure, as a tight run does."""
+    overrides = {"nodes.acc1.precharge_pressure": "1.6 MPa"}
+    system = hisnet.assemble(hisnet.load(halfcar_path, overrides=overrides))
+    sc = roll_pulse(system, 0.2)
+    t, Y, st = integrate_scenario(system, sc, SolverOptions())
+    assert st.success
+    m = np.array([system.fluid_mass(y) for y in Y])
+    assert np.all(np.abs(m - m[0]) <= 50 * 1e-4 * m[0])
+    tight_t, tight_Y, _ = integrate_scenario(system, sc, SolverOptions(rtol=1e-6, atol_scale=1e-6))
+    acc = system.index("node.acc1.p")
+    assert Y[:, acc].min() == pytest.approx(tight_Y[:, acc].min(), rel=0.5)  # both near 2 kPa
+    assert Y[:, acc].min() < 10e3
+
+
+def test_the_mass_guard_watches_closed_circuits_only(half):
+    from hisnet.solve import _MassGuard
+
+    guard = _MassGuard(half, 1e-4)
+    assert guard.active and guard.closed.tolist() == [True, True]  # the half car's two circuits
+    y = half.initial_state()
+    guard.start(0.0, y, 1)
+    lost = y.copy()
+    lost[half.index("node.acc1.p")] *= 0.9  # 10 % less gas pressure: oil has left the circuit
+    assert guard._holds(y) and not guard._holds(lost)
