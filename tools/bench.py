@@ -1,20 +1,25 @@
 """Benchmark hisnet's paper transients against plain scipy, and write docs/benchmarks.md.
 
-    python tools/bench.py                      # full run: several minutes (the baseline is slow)
+    python tools/bench.py                      # full run: about 15 minutes (the baseline is slow)
     python tools/bench.py --quick              # smoke run: short end time, no baseline, 1 repeat
 
 For each case (circuit, scenario) it times, as the median of ``--repeats`` runs after a warm-up:
 
-* ``hisnet``: the default settings (Radau, structural Jacobian sparsity, rtol 1e-4);
-* ``hisnet BDF``: scipy's BDF with the same sparsity (the design card's integrator);
-* ``baseline``: the same assembled right-hand side given to ``scipy.integrate.solve_ivp`` with
-  method BDF and nothing else (a dense finite-difference Jacobian), what a hand-written model
+* ``hisnet``: the default settings (CVODE's BDF held to order 2, band LU of the reordered states,
+  the compiled right-hand side and its grouped finite-difference Jacobian, rtol 1e-4);
+* the same at a tight tolerance (``--tight-rtol``, 1e-6);
+* one remedy taken away at a time: the numpy right-hand side; scipy's Radau (the previous default)
+  with the compiled and with the numpy right-hand side; scipy's BDF with the structural sparsity
+  (the design card's integrator, ``--bdf-cases`` only: it takes a minute);
+* ``baseline``: the same assembled (numpy) right-hand side given to ``scipy.integrate.solve_ivp``
+  with method BDF and nothing else (a dense finite-difference Jacobian), what a hand-written model
   would do. It is run once (it takes minutes), with a time limit.
 
-and reports right-hand-side and Jacobian evaluations, LU factorisations, steps, wall time, peak
-Python heap (tracemalloc, a separate run), the ratio to the baseline, and the accuracy of each
+and reports right-hand-side and Jacobian evaluations, LU factorisations (scipy's methods; CVODE's
+count is not exposed by scikit-sundae), steps, wall time, peak Python heap (tracemalloc, a separate
+run; SUNDIALS' own C arrays are not traced), the ratio to the baseline, and the accuracy of each
 variant's first-peak roll, wheel displacement and chamber pressures against a tight-tolerance
-reference of the same physics (rtol 1e-8).
+reference of the same physics (Radau, rtol 1e-8).
 
 Two studies write their own sections of docs/benchmarks.md and leave the rest of it as it is (the
 full run keeps their sections too):
@@ -53,7 +58,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import hisnet  # noqa: E402
-from hisnet.solve import SolverOptions, integrate_scenario  # noqa: E402
+from hisnet.solve import SolverOptions, integrate_scenario, rhs_backend  # noqa: E402
 
 CASES = {
     "halfcar roll_50kNm": ("circuits/halfcar.yaml", "roll_50kNm"),
@@ -96,40 +101,53 @@ def figures(system, t, Y) -> dict[str, float]:
 
 
 class counting:
-    """Count every call of ``system.rhs``, the finite-difference Jacobian's columns included
-    (scipy's ``nfev`` leaves those out)."""
+    """Count every call of the right-hand side, the finite-difference Jacobian's included (scipy's
+    ``nfev`` leaves those out): calls of ``system.rhs`` (numpy) and of the compiled kernel's
+    ``rhs`` (scipy's methods on the numba backend). CVODE's compiled calls go straight to the
+    kernel: its ``nfev`` with our Jacobian's calls (RunStats.nfev) is that count."""
 
     def __init__(self, system):
         self.system = system
         self.calls = 0
+        self.kernel = getattr(system, "_compiled_rhs", None) or None
 
-    def __enter__(self):
-        inner = self.system.rhs
+    def _wrap(self, obj):
+        inner = obj.rhs
 
         def counted(*args, **kwargs):
             self.calls += 1
             return inner(*args, **kwargs)
 
-        self.system.rhs = counted
+        obj.rhs = counted
+
+    def __enter__(self):
+        self._wrap(self.system)
+        if self.kernel is not None:
+            self._wrap(self.kernel)
         return self
 
     def __exit__(self, *exc):
         del self.system.rhs  # the instance attribute shadowed the method
+        if self.kernel is not None:
+            del self.kernel.rhs
 
 
 def run_hisnet(system, scenario, options):
+    rhs_backend(system, options.backend)  # compiled (or loaded from numba's cache) before the clock starts
     with counting(system) as count:
         t, Y, st = integrate_scenario(system, scenario, options)
     if not st.success:
         raise RuntimeError(st.message)
     roll = Y[:, system.index("body.roll")]
+    direct = st.method == "CVODE" and st.backend == "numba"
     return {
         "wall": st.wall_s,
-        "calls": count.calls,
+        "calls": st.nfev if direct else count.calls,
         "nfev": st.nfev,
         "njev": st.njev,
-        "nlu": st.nlu,
+        "nlu": st.nlu if st.method != "CVODE" else None,
         "steps": st.steps,
+        "backend": st.backend,
         "figures": figures(system, t, Y),
         "t_roll": float(t[int(np.argmax(roll))]),
     }
@@ -187,13 +205,18 @@ def peak_heap(system, scenario, options) -> float:
     return peak / 2**20
 
 
-def startup_seconds(circuit: str) -> float:
+def startup_seconds(circuit: str) -> dict[str, float]:
+    """In a fresh process: import, load and assembly; then the compiled kernel's load from numba's
+    cache and its first call (what ``hisnet run`` adds before its first step)."""
     code = (
-        "import time; t = time.perf_counter(); import hisnet; "
-        f"s = hisnet.assemble(hisnet.load({circuit!r})); print(time.perf_counter() - t)"
+        "import time, json; t = time.perf_counter(); import hisnet; "
+        f"s = hisnet.assemble(hisnet.load({circuit!r})); a = time.perf_counter() - t; "
+        "from hisnet.solve import rhs_backend; t = time.perf_counter(); k = rhs_backend(s); "
+        "k is None or k.rhs(0.0, s.initial_state(), [0.0] * s.mech.n, [0.0] * len(s.source_names)); "
+        "print(json.dumps({'assemble': a, 'kernel': time.perf_counter() - t}))"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, check=True)
-    return float(out.stdout.strip())
+    return json.loads(out.stdout.strip().splitlines()[-1])
 
 
 def errors(fig: dict, ref: dict) -> dict[str, float]:
@@ -207,17 +230,31 @@ def bench_case(name, circuit_path, scenario_name, args):
     if args.end_time:
         scenario.end_time = args.end_time
     print(f"== {name}: {system.n_states} states", flush=True)
-    ref = run_hisnet(system, scenario, SolverOptions(rtol=args.reference_rtol, atol_scale=args.reference_rtol / 10))
-    print(f"   reference (rtol {args.reference_rtol:g}): {ref['steps']} steps, {ref['wall']:.2f} s", flush=True)
+    ref_opts = SolverOptions(method="Radau", rtol=args.reference_rtol, atol_scale=args.reference_rtol / 10)
+    ref = run_hisnet(system, scenario, ref_opts)
+    print(f"   reference (Radau, rtol {args.reference_rtol:g}): {ref['steps']} steps, {ref['wall']:.2f} s", flush=True)
     rows = []
+    tight = SolverOptions(rtol=args.tight_rtol, atol_scale=args.tight_rtol)
     variants = [
-        ("hisnet (Radau, sparse FD Jacobian)", SolverOptions(), args.repeats),
-        ("hisnet BDF (sparse FD Jacobian)", SolverOptions(method="BDF"), args.slow_repeats),
+        ("hisnet: CVODE BDF2, band LU, numba rhs (default)", SolverOptions(), args.repeats),
+        (f"hisnet default at rtol {args.tight_rtol:g}", tight, args.slow_repeats),
+        ("CVODE BDF2, band LU, numpy rhs", SolverOptions(backend="numpy"), args.slow_repeats),
+        ("CVODE BDF2, dense LU, numba rhs", SolverOptions(linear_solver="dense"), args.slow_repeats),
+        ("scipy Radau, sparse FD Jacobian, numba rhs", SolverOptions(method="Radau"), args.slow_repeats),
+        (
+            "scipy Radau, sparse FD Jacobian, numpy rhs",
+            SolverOptions(method="Radau", backend="numpy"),
+            args.slow_repeats,
+        ),
+        ("scipy BDF, sparse FD Jacobian, numpy rhs", SolverOptions(method="BDF", backend="numpy"), 1),
     ]
-    if args.quick or name not in args.bdf_cases.split(","):
+    if args.quick:
         variants = variants[:1]
+    elif name not in args.bdf_cases.split(","):
+        variants = variants[:-1]
     for label, opts, repeats in variants:
-        run_hisnet(system, scenario, opts)  # warm-up
+        if repeats > 1 or label.startswith("hisnet:"):
+            run_hisnet(system, scenario, opts)  # warm-up
         runs = [run_hisnet(system, scenario, opts) for _ in range(repeats)]
         best = min(runs, key=lambda r: abs(r["wall"] - statistics.median(x["wall"] for x in runs)))
         row = dict(best)
@@ -227,7 +264,7 @@ def bench_case(name, circuit_path, scenario_name, args):
         row["heap_mib"] = peak_heap(system, scenario, opts)
         row["errors"] = errors(row["figures"], ref["figures"])
         rows.append(row)
-        print(f"   {label}: {row['wall']:.3f} s, {row['steps']} steps, {row['nfev']} rhs", flush=True)
+        print(f"   {label}: {row['wall']:.3f} s, {row['steps']} steps, {row['calls']} rhs", flush=True)
     if not args.quick and not args.no_baseline:
         base = run_baseline(system, scenario, args.baseline_limit)
         base["label"] = "baseline: solve_ivp BDF, dense FD Jacobian"
@@ -380,7 +417,7 @@ def scaling_section(seg, size, end_time, repeats, plot, out: Path, command: str,
         "",
         f"Each run is the circuit's roll pulse (the paper's shape: 0.01 s from t = 0.1 s) to t = {end_time:g} s "
         "(`--scaling-end-time`; 0.5 s holds the pulse and the first roll peak), at the default settings "
-        f"(Radau, sparse finite-difference Jacobian, rtol 1e-4); wall time is the median of {repeats} run(s). "
+        f"(CVODE BDF2, band LU, numba rhs, rtol 1e-4); wall time is the median of {repeats} run(s). "
         "`wall / (step * state)` is the cost of a step per state, which stays level when the work per step "
         "grows linearly with the size.",
         "",
@@ -460,7 +497,7 @@ def pipe_model_section(timings, paper, out_cmd: str, load) -> list[str]:
     ]
 
     def d(v, ref):
-        return "" if v == ref else f" ({(v / ref - 1) * 100:+.2f} %)"
+        return "" if v == ref or ref == 0 else f" ({(v / ref - 1) * 100:+.2f} %)"
 
     for case, rows in timings.items():
         base = rows[0][1]
@@ -611,15 +648,18 @@ def write_markdown(results, scaling, path: Path, command: str, reference_rtol: f
         f"relative to a tight-tolerance run (rtol {reference_rtol:g}) of the same physics: first-peak roll, "
         "largest wheel displacement, peak pressure of each top chamber. `rhs calls (all)` counts every "
         "evaluation of the right-hand side, finite-difference Jacobian columns included; scipy's `nfev` "
-        "leaves those out. solve_ivp does not report the baseline's steps.",
+        "leaves those out (CVODE's `solver nfev` here includes them: hisnet adds its own Jacobian's calls). "
+        "solve_ivp does not report the baseline's steps; scikit-sundae does not report CVODE's LU "
+        "factorisations (`-`). Peak heap is Python's (tracemalloc): SUNDIALS' C arrays are not in it.",
         "",
     ]
     for res in results:
         lines += [
             f"## {res['case']} ({res['states']} states)",
             "",
-            f"Start-up (import, load, assemble): {res['startup_s']:.2f} s. Tight reference: "
-            f"{res['reference']['steps']} steps, {res['reference']['wall']:.1f} s.",
+            f"Start-up in a fresh process: import, load and assembly {res['startup_s']['assemble']:.2f} s; the "
+            f"compiled kernel loaded from numba's cache and called once {res['startup_s']['kernel']:.2f} s. Tight "
+            f"reference (Radau, numba rhs): {res['reference']['steps']} steps, {res['reference']['wall']:.1f} s.",
             "",
             "| variant | runs | wall (s) | vs baseline | steps | rhs calls (all) | solver nfev | Jacobians | LU | "
             "heap (MiB) | max error: roll / wheel / pressures |",
@@ -648,7 +688,8 @@ def write_markdown(results, scaling, path: Path, command: str, reference_rtol: f
             heap = f"{r['heap_mib']:.1f}" if "heap_mib" in r else "-"
             lines.append(
                 f"| {r['label']} | {r.get('repeats', 1)} | {r['wall']:.3f} | {ratio} | "
-                f"{r.get('steps', '-') or '-'} | {r.get('calls', '-')} | {r['nfev']} | {r['njev']} | {r['nlu']} | "
+                f"{r.get('steps', '-') or '-'} | {r.get('calls', '-')} | {r['nfev']} | {r['njev']} | "
+                f"{'-' if r['nlu'] is None else r['nlu']} | "
                 f"{heap} | {e} |"
             )
         lines.append("")
@@ -674,7 +715,8 @@ def write_markdown(results, scaling, path: Path, command: str, reference_rtol: f
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--repeats", type=int, default=5, help="timed runs of the default variant")
-    ap.add_argument("--slow-repeats", type=int, default=1, help="timed runs of the BDF variant (minutes each)")
+    ap.add_argument("--slow-repeats", type=int, default=3, help="timed runs of the other hisnet variants")
+    ap.add_argument("--tight-rtol", type=float, default=1e-6, help="tolerance of the tight-tolerance variant")
     ap.add_argument("--quick", action="store_true", help="smoke run: 1 repeat, no baseline, no scaling")
     ap.add_argument("--end-time", type=float, help="override the scenarios' end time")
     ap.add_argument("--cases", default=",".join(CASES), help="comma-separated case names")

@@ -27,12 +27,13 @@ def test_bench_quick_writes_a_table(tmp_path):
     )
     assert proc.returncode == 0, proc.stderr
     text = out.read_text()
-    assert "| hisnet (Radau, sparse FD Jacobian) |" in text
-    assert "Start-up (import, load, assemble)" in text
-    row = next(line for line in text.splitlines() if line.startswith("| hisnet (Radau"))
+    assert "| hisnet: CVODE BDF2, band LU, numba rhs (default) |" in text
+    assert "Start-up in a fresh process: import, load and assembly" in text
+    row = next(line for line in text.splitlines() if line.startswith("| hisnet: CVODE"))
     cells = [c.strip() for c in row.strip("|").split("|")]
     assert float(cells[2]) > 0  # a wall time was measured
-    assert int(cells[4]) > 0 and int(cells[5]) > int(cells[6]) > 0  # steps; all rhs calls exceed nfev
+    # steps; all rhs calls, which CVODE's count (with hisnet's Jacobian calls added) is; Jacobians
+    assert int(cells[4]) > 0 and int(cells[5]) >= int(cells[6]) > int(cells[7]) > 0
 
 
 def test_bench_studies_write_their_sections_and_keep_the_rest(tmp_path):
