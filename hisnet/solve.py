@@ -8,11 +8,12 @@ one per state.
 Why CVODE's BDF held to order 2: the pipes' water-hammer modes stay lightly damped (damping ratios
 0.01-0.06 with unsteady friction) and sit near the imaginary axis, where variable-order BDF is
 unstable at its orders above 2 (BDF3-5 are not A-stable); its error control then holds it to steps
-of tens of microseconds for the whole run (half car, 3 s: 85,600 steps with scipy's BDF, 80,900
-right-hand sides with CVODE at order 5). BDF2 is A-stable and L-stable, so it steps over those
+of tens of microseconds for the whole run (half car, 3 s: 85,300 steps with scipy's BDF; CVODE at
+order 5 77,900 steps, at order 2 9,100). BDF2 is A-stable and L-stable, so it steps over those
 modes once they have decayed. CVODE's steps are cheap (compiled, a Newton matrix kept over many
-steps); the states are handed to it in the reverse Cuthill-McKee order of the Jacobian's graph, so
-its band LU works on a band of 24 (half car) to 84 (three axles) instead of the full matrix. With
+steps); the states are handed to it in an order that makes the Jacobian a narrow band
+(:func:`band_order`), so its band LU works on half-bandwidths of 14 (half car), 48 (full car) and
+78 (three axles) instead of the full matrix. With
 the compiled right-hand side (:mod:`hisnet.compiled`, numba) the Jacobian is a grouped finite
 difference inside one compiled call. Radau IIA (order 5, A- and L-stable) stays available and
 takes fewer, dearer steps; scipy's variable-order BDF is the plain baseline of ``tools/bench.py``.
@@ -40,7 +41,6 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 import scipy.sparse as sp
 from scipy import integrate
-from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 from .errors import SolveError
 
@@ -180,12 +180,27 @@ def rhs_backend(system, backend: str = "auto"):
 
         try:
             kernel = compiled.compile_system(system)
+            _warm_up(system, kernel)
         except compiled.NotCompilable as exc:
             if backend == "numba":
                 raise SolveError(f"the numba backend cannot run this circuit: {exc}") from None
             kernel = False
         system._compiled_rhs = kernel
     return kernel or None
+
+
+def _warm_up(system, kernel) -> None:
+    """Call each compiled function CVODE uses once, so that numba loads them from its cache (some
+    0.2 s in a new process) here, with the kernel, and not inside the first run's timing."""
+    n = system.n_states
+    y = system.initial_state()
+    y.flags.writeable = False  # SUNDIALS hands its vectors over read-only: numba types them apart
+    f_ext, q_src = np.zeros(system.mech.n), np.zeros(len(system.source_names))
+    view = kernel.ordered(np.arange(n))
+    f = np.empty(n)
+    view.rhs_into(0.0, y, f, f_ext, q_src)
+    f.flags.writeable = False
+    view.jacobian_into(0.0, y, f, np.zeros((n, n)), f_ext, q_src)
 
 
 class _Inputs:
@@ -297,6 +312,8 @@ def band_order(pattern, tries: int = BAND_TRIES) -> np.ndarray:
     from the given order and from ``tries`` seeded shuffles of it (RCM's result depends on the
     order it meets ties in). Half car: half-bandwidths 12 and 14 of 152 states (24 from the given
     order alone); full car 48 of 346."""
+    from scipy.sparse.csgraph import reverse_cuthill_mckee
+
     n = pattern.shape[0]
     coo = pattern.tocoo()
     sym = (pattern + pattern.T).tocsr()
