@@ -58,7 +58,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import hisnet  # noqa: E402
-from hisnet.solve import SolverOptions, integrate_scenario, rhs_backend  # noqa: E402
+from hisnet.solve import SolverOptions, band_order, integrate_scenario, rhs_backend  # noqa: E402
 
 CASES = {
     "halfcar roll_50kNm": ("circuits/halfcar.yaml", "roll_50kNm"),
@@ -318,6 +318,15 @@ def segment_scaling(args, segments=(4, 8, 16, 32, 64), end_time=None, repeats=1)
     return out
 
 
+def half_bandwidth(circuit_path: str) -> int:
+    """The larger half-bandwidth of the circuit's Jacobian in CVODE's state order (band_order)."""
+    system = hisnet.assemble(hisnet.load(ROOT / circuit_path))
+    pattern = system.jac_sparsity().tocsc()
+    iperm = np.argsort(band_order(pattern))
+    coo = pattern.tocoo()
+    return int(np.abs(iperm[coo.row] - iperm[coo.col]).max())
+
+
 def spool_openings(circuit_path: str, scenario_name: str, end_time: float | None) -> int:
     """How often the circuit's valve spools leave their seats during the scenario (an untimed run
     sampled every 0.1 ms): each opening and closing is a fast event the solver must resolve."""
@@ -342,9 +351,15 @@ def size_scaling(cases, end_time: float, repeats: int):
         r.update(case=name, scenario=scenario, corners=r["kinds"]["displacement"])
         r["spools"] = r["kinds"].get("lift", 0)
         r["openings"] = spool_openings(path, scenario, end_time)
+        r["bandwidth"] = half_bandwidth(path)
         out.append(r)
         print(f"   {name}: {r['states']} states, {r['wall']:.2f} s, {r['steps']} steps", flush=True)
     return out
+
+
+def _count_cell(n) -> str:
+    """A count for a table, ``-`` where the integrator does not report it (CVODE's LU count)."""
+    return "-" if n is None else str(n)
 
 
 def slope(x, y) -> float:
@@ -436,7 +451,7 @@ def scaling_section(seg, size, end_time, repeats, plot, out: Path, command: str,
             f = r["figures"]
             lines.append(
                 f"| {r['segments']} | {r['states']} | {r['wall']:.2f} | {r['steps']} | {r['calls']} | {r['njev']} | "
-                f"{r['nlu']} | {1e6 * r['wall'] / (r['steps'] * r['states']):.2f} | {f['roll']:.5f} | "
+                f"{_count_cell(r['nlu'])} | {1e6 * r['wall'] / (r['steps'] * r['states']):.2f} | {f['roll']:.5f} | "
                 f"{f['right_top'] / 1e6:.4f} | {f['left_top'] / 1e6:.4f} |"
             )
         n = [r["states"] for r in seg]
@@ -460,7 +475,7 @@ def scaling_section(seg, size, end_time, repeats, plot, out: Path, command: str,
         for r in size:
             lines.append(
                 f"| {r['case']} | {r['scenario']} | {r['corners']} | {r['states']} | {r['spools']} | {r['openings']} | "
-                f"{r['wall']:.2f} | {r['steps']} | {r['calls']} | {r['njev']} | {r['nlu']} | "
+                f"{r['wall']:.2f} | {r['steps']} | {r['calls']} | {r['njev']} | {_count_cell(r['nlu'])} | "
                 f"{1e6 * r['wall'] / (r['steps'] * r['states']):.2f} |"
             )
         if len(size) > 1:
@@ -471,8 +486,12 @@ def scaling_section(seg, size, end_time, repeats, plot, out: Path, command: str,
                 f"steps p = {slope(n, [r['steps'] for r in size]):.2f}, wall per step p = "
                 f"{slope(n, [r['wall'] / r['steps'] for r in size]):.2f}. The steps follow the spools' openings "
                 "(counted from an untimed run sampled every 0.1 ms), not the number of states: each opening and "
-                "closing of a damper spool is a fast event the solver resolves, and the cost per step and state "
-                "stays level or falls.",
+                "closing of a damper spool is a fast event the solver resolves. The cost of a step per state, "
+                + ", ".join(f"{1e6 * r['wall'] / (r['steps'] * r['states']):.2f}" for r in size)
+                + " us, follows the band LU's width (its work per step grows as states x half-bandwidth; "
+                "CVODE sees half-bandwidths "
+                + ", ".join(str(r.get("bandwidth", "?")) for r in size)
+                + " for these circuits).",
             ]
         lines.append("")
     return lines
@@ -568,7 +587,7 @@ def paper_figures_by_model() -> dict:
             t0 = time.perf_counter()
             res[name] = rp.run_case(name, overrides=pipe_overrides(path, keys) or None)
             print(f"   {label}: {name} {time.perf_counter() - t0:.0f} s", flush=True)
-        out[label] = rp.measure_all(res)
+        out[label] = rp.kinematic_rows(res)
     return out
 
 
