@@ -40,12 +40,12 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
-from scipy import integrate
 
 from .errors import SolveError
 
-SCIPY_METHODS = {"BDF": integrate.BDF, "Radau": integrate.Radau, "LSODA": integrate.LSODA}
-METHODS = ("CVODE",) + tuple(SCIPY_METHODS)
+#: scipy's integrators by name (scipy.integrate is imported when one is used: 0.3 s of start-up)
+SCIPY_METHODS = ("Radau", "BDF", "LSODA")
+METHODS = ("CVODE",) + SCIPY_METHODS
 BACKENDS = ("auto", "numba", "numpy")
 #: fluid-mass loss of a closed circuit, in units of rtol, beyond which a CVODE segment is redone
 MASS_DRIFT_PER_RTOL = 50.0
@@ -387,7 +387,9 @@ def integrate_scenario(system, scenario, options: SolverOptions | None = None, y
                 kwargs = dict(rtol=opts.rtol, atol=atol, max_step=opts.max_step)
                 if method in ("BDF", "Radau"):
                     kwargs["jac_sparsity"] = sparsity
-                return SCIPY_METHODS[method](fun, t_start, y_start, tb, **kwargs)
+                from scipy import integrate
+
+                return getattr(integrate, method)(fun, t_start, y_start, tb, **kwargs)
 
             if opts.method == "CVODE":
                 solver = _cvode_stepper(system, kernel, inp, fun, bad, ta, y, tb, opts, atol, pattern, linear)
@@ -408,6 +410,7 @@ def integrate_scenario(system, scenario, options: SolverOptions | None = None, y
                     _count(stats, solver)
                     t_good, y_good, pos["filled"] = check.t_good, check.y_good, check.filled_good
                     Y[pos["filled"] :] = np.nan
+                    bad.clear()  # CVODE's trial rates are not Radau's
                     stats.fallbacks += 1
                     stats.fallback_times.append(round(float(check.t_bad), 6))
                     solver, check = scipy_solver(t_good, y_good, "Radau"), None

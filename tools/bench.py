@@ -237,7 +237,7 @@ def bench_case(name, circuit_path, scenario_name, args):
     tight = SolverOptions(rtol=args.tight_rtol, atol_scale=args.tight_rtol)
     variants = [
         ("hisnet: CVODE BDF2, band LU, numba rhs (default)", SolverOptions(), args.repeats),
-        (f"hisnet default at rtol {args.tight_rtol:g}", tight, args.slow_repeats),
+        (f"hisnet default at rtol {args.tight_rtol:g}", tight, args.repeats),
         ("CVODE BDF2, band LU, numpy rhs", SolverOptions(backend="numpy"), args.slow_repeats),
         ("CVODE BDF2, dense LU, numba rhs", SolverOptions(linear_solver="dense"), args.slow_repeats),
         ("scipy Radau, sparse FD Jacobian, numba rhs", SolverOptions(method="Radau"), args.slow_repeats),
@@ -253,7 +253,7 @@ def bench_case(name, circuit_path, scenario_name, args):
     elif name not in args.bdf_cases.split(","):
         variants = variants[:-1]
     for label, opts, repeats in variants:
-        if repeats > 1 or label.startswith("hisnet:"):
+        if repeats > 1 or label.startswith("hisnet"):
             run_hisnet(system, scenario, opts)  # warm-up
         runs = [run_hisnet(system, scenario, opts) for _ in range(repeats)]
         best = min(runs, key=lambda r: abs(r["wall"] - statistics.median(x["wall"] for x in runs)))
