@@ -471,25 +471,6 @@ class StaticStiffness:
         return {"value": self.value, "unit": self.unit, "tyres": self.tyres, "load": self.load}
 
 
-def _fluid_circuits(system):
-    """Closed fluid circuits (their pressure is unknown in statics) and the fixed pressure of each
-    pressure node of an open one (connected to a reservoir; NaN for closed ones)."""
-    n_p = system.n_p
-    ids = np.asarray(system.fluid_circuit, dtype=int)
-    n_c = int(ids.max()) + 1 if n_p else 0
-    fixed = np.full(n_c, np.nan)
-    for a, z in zip(system.flow_from, system.flow_to):
-        for inner, outer in ((a, z), (z, a)):
-            if inner < n_p <= outer:
-                fixed[ids[inner]] = system.p_fixed[outer - n_p]
-    # a circuit fed by a flow source holds no fixed fluid mass: take it at the static pressure
-    for i in system.source_nodes:
-        if np.isnan(fixed[ids[i]]):
-            fixed[ids[i]] = system.p_static
-    closed = np.nonzero(np.isnan(fixed))[0]
-    return ids, closed, fixed
-
-
 def static_equilibrium(system, f_ext=None, road=None, fixed_dofs=None, fixed_values=None, tol: float = 1e-10):
     """The static state under constant generalised loads ``f_ext`` and a constant road height
     ``road`` (m per corner): velocities, flows and spool motions zero, every node of a fluid
@@ -511,7 +492,7 @@ def static_equilibrium(system, f_ext=None, road=None, fixed_dofs=None, fixed_val
     road_in = None if road is None else (np.asarray(road, dtype=float), np.zeros(len(mech.corner_names)))
     fixed_dofs = np.asarray([] if fixed_dofs is None else fixed_dofs, dtype=int)
     free = np.setdiff1d(np.arange(n), fixed_dofs)
-    ids, closed, p_open = _fluid_circuits(system)
+    ids, closed, p_open = system.fluid_circuits()
     m0 = system.fluid_mass(y0)
     q_src = np.zeros(len(system.source_names))
     q_scale = 1e-2

@@ -376,6 +376,25 @@ class System:
         return m
 
     # -- invariants ------------------------------------------------------------------------------
+    def fluid_circuits(self):
+        """(circuit id of each pressure node, the ids of the closed circuits, the fixed pressure of
+        each circuit): a circuit is closed when no reservoir fixes its pressure and no flow source
+        feeds it, so its fluid mass is conserved (NaN pressure); an open circuit's pressure is its
+        reservoir's, or the static pressure for one fed by a flow source."""
+        n_p = self.n_p
+        ids = np.asarray(self.fluid_circuit, dtype=int)
+        n_c = int(ids.max()) + 1 if n_p else 0
+        fixed = np.full(n_c, np.nan)
+        for a, z in zip(self.flow_from, self.flow_to):
+            for inner, outer in ((a, z), (z, a)):
+                if inner < n_p <= outer:
+                    fixed[ids[inner]] = self.p_fixed[outer - n_p]
+        for i in self.source_nodes:  # a circuit fed by a flow source holds no fixed fluid mass
+            if np.isnan(fixed[ids[i]]):
+                fixed[ids[i]] = self.p_static
+        closed = np.nonzero(np.isnan(fixed))[0]
+        return ids, closed, fixed
+
     def fluid_mass(self, y) -> np.ndarray:
         """Fluid mass held by each fluid circuit (kg), in the order of ``self.circuit_names``."""
         V, _ = self.node_volume(y)

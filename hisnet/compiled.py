@@ -1046,6 +1046,20 @@ class CompiledRHS:
             raise ValueError(f"{what} has shape {a.shape}, the system needs {shape}")
         return a
 
+    def _inputs(self, f_ext, q_src, road):
+        """The loads, source flows and road input (z_r, z_r'; zeros for a flat road) as the kernel
+        takes them, checked."""
+        f_ext = self._checked(f_ext, self._shape_f, "f_ext")
+        q_src = self._checked(q_src, self._shape_q, "q_src")
+        if road is None:
+            return f_ext, q_src, self._flat, self._flat
+        return (
+            f_ext,
+            q_src,
+            self._checked(road[0], self._shape_road, "road[0]"),
+            self._checked(road[1], self._shape_road, "road[1]"),
+        )
+
     def rhs(self, t: float, y: FloatArray, f_ext: FloatArray, q_src: FloatArray, road=None, out=None) -> FloatArray:
         """dy/dt at time ``t`` (s) and state ``y``, for generalised loads ``f_ext`` (N, N*m per DOF),
         source flows ``q_src`` (m^3/s per flow source) and road input ``road`` = (z_r, z_r') per corner
@@ -1053,13 +1067,7 @@ class CompiledRHS:
         ``out`` (a float64 array of n_states) when given and returned. ``y`` may be read-only."""
         shape = self._shape_y
         y = self._checked(y, shape, "y")
-        f_ext = self._checked(f_ext, self._shape_f, "f_ext")
-        q_src = self._checked(q_src, self._shape_q, "q_src")
-        if road is None:
-            zr = zrd = self._flat
-        else:
-            zr = self._checked(road[0], self._shape_road, "road[0]")
-            zrd = self._checked(road[1], self._shape_road, "road[1]")
+        f_ext, q_src, zr, zrd = self._inputs(f_ext, q_src, road)
         if out is None:
             out = np.empty(shape)
         elif type(out) is not np.ndarray or out.dtype is not _F8 or out.shape != shape or not out.flags.c_contiguous:
@@ -1075,13 +1083,7 @@ class CompiledRHS:
         need_f0 = f0 is None
         if not need_f0:
             np.copyto(self._f0, self._checked(f0, self._shape_y, "f0"))
-        f_ext = self._checked(f_ext, self._shape_f, "f_ext")
-        q_src = self._checked(q_src, self._shape_q, "q_src")
-        if road is None:
-            zr = zrd = self._flat
-        else:
-            zr = self._checked(road[0], self._shape_road, "road[0]")
-            zrd = self._checked(road[1], self._shape_road, "road[1]")
+        f_ext, q_src, zr, zrd = self._inputs(f_ext, q_src, road)
         nnz = self.jac_pattern.nnz
         if type(out_data) is not np.ndarray or out_data.dtype is not _F8 or out_data.shape != (nnz,):
             raise ValueError(f"out_data must be a float64 array of {nnz} entries")
@@ -1127,24 +1129,11 @@ class OrderedRHS:
         self._fsys = np.empty(n)
         self._data = np.empty(base.jac_pattern.nnz)
 
-    def _inputs(self, f_ext, q_src, road):
-        b = self.base
-        f_ext = b._checked(f_ext, b._shape_f, "f_ext")
-        q_src = b._checked(q_src, b._shape_q, "q_src")
-        if road is None:
-            return f_ext, q_src, b._flat, b._flat
-        return (
-            f_ext,
-            q_src,
-            b._checked(road[0], b._shape_road, "road[0]"),
-            b._checked(road[1], b._shape_road, "road[1]"),
-        )
-
     def rhs_into(self, t, ycv, out, f_ext, q_src, road=None) -> bool:
         """Rates at time ``t`` and the integrator's state ``ycv`` (read-only is fine) into ``out``,
         both in its order, for the inputs of :meth:`CompiledRHS.rhs`; returns whether every rate
         is finite."""
-        f_ext, q_src, zr, zrd = self._inputs(f_ext, q_src, road)
+        f_ext, q_src, zr, zrd = self.base._inputs(f_ext, q_src, road)
         return self._rhs_fn(
             ycv, self.perm, self._ysys, self._fsys, f_ext, q_src, zr, zrd, out, self.base._fp, self.base._ip
         )
@@ -1152,8 +1141,8 @@ class OrderedRHS:
     def jacobian_into(self, t, ycv, fcv, out, f_ext, q_src, road=None) -> None:
         """The grouped finite-difference Jacobian at ``ycv`` with rates ``fcv`` into the 2-D array
         ``out`` (only the pattern's entries are written), in the integrator's order."""
-        f_ext, q_src, zr, zrd = self._inputs(f_ext, q_src, road)
         b = self.base
+        f_ext, q_src, zr, zrd = b._inputs(f_ext, q_src, road)
         self._jac_fn(ycv, fcv, self.perm, f_ext, q_src, zr, zrd, self._data, self.rows, self.cols, out, b._fp, b._ip)
         b.jacobian_calls = b.n_groups
 

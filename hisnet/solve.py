@@ -248,9 +248,9 @@ class _CvodeStepper:
         )
         if jac_into is None:  # CVODE's difference quotients over the pattern (sksundae's grouped routine)
             options["sparsity"] = pattern
-        if linear == "band":
-            coo = pattern.tocoo()
-            options.update(lband=int(max(0, (coo.row - coo.col).max())), uband=int(max(0, (coo.col - coo.row).max())))
+        if linear == "band":  # ``pattern`` is already in CVODE's order
+            lower, upper = half_bandwidths(pattern, np.arange(pattern.shape[0]))
+            options.update(lband=lower, uband=upper)
         if jac_into is not None:
             options["jacfn"] = jac_into
         self._perm, self._iperm = perm, np.argsort(perm)
@@ -305,6 +305,14 @@ def cycle_step(system, steps_per_cycle: float) -> float:
     return float("inf") if f <= 0 else 1.0 / (steps_per_cycle * f)
 
 
+def half_bandwidths(pattern, perm) -> tuple[int, int]:
+    """Lower and upper half-bandwidths of ``pattern`` with its states in the order ``perm``."""
+    iperm = np.argsort(perm)
+    coo = pattern.tocoo()
+    r, c = iperm[coo.row], iperm[coo.col]
+    return int(max(0, (r - c).max(initial=0))), int(max(0, (c - r).max(initial=0)))
+
+
 def band_order(pattern, tries: int = BAND_TRIES) -> np.ndarray:
     """The states in an order that turns the Jacobian's ``pattern`` into a narrow band:
     ``pattern[perm][:, perm]`` has the fewest band LU operations (``l*(l+u)`` for lower and upper
@@ -315,7 +323,6 @@ def band_order(pattern, tries: int = BAND_TRIES) -> np.ndarray:
     from scipy.sparse.csgraph import reverse_cuthill_mckee
 
     n = pattern.shape[0]
-    coo = pattern.tocoo()
     sym = (pattern + pattern.T).tocsr()
     rng = np.random.default_rng(0)
     best, best_cost = None, None
@@ -323,9 +330,7 @@ def band_order(pattern, tries: int = BAND_TRIES) -> np.ndarray:
         start = np.arange(n) if k == 0 else rng.permutation(n)
         shuffled = sym[start][:, start]
         perm = start[np.asarray(reverse_cuthill_mckee(shuffled, symmetric_mode=True), dtype=int)]
-        iperm = np.argsort(perm)
-        r, c = iperm[coo.row], iperm[coo.col]
-        lower, upper = int(max(0, (r - c).max(initial=0))), int(max(0, (c - r).max(initial=0)))
+        lower, upper = half_bandwidths(pattern, perm)
         cost = lower * (lower + upper)
         if best_cost is None or cost < best_cost:
             best, best_cost = perm, cost
@@ -497,16 +502,9 @@ class _MassGuard:
     def __init__(self, system, rtol: float, every: int = 10):
         self.system = system
         self.every = every
-        n_c = len(system.circuit_members) if hasattr(system, "circuit_members") else 0
-        open_ = np.zeros(n_c, dtype=bool)
-        if system.n_p and n_c:
-            circ = system.fluid_circuit
-            if len(system.source_nodes):
-                open_[circ[system.source_nodes]] = True
-            for a, z in zip(system.flow_from, system.flow_to):  # an edge to a fixed pressure
-                if (a >= system.n_p) != (z >= system.n_p):
-                    open_[circ[min(a, z)]] = True
-        self.closed = ~open_
+        _, closed, fixed = system.fluid_circuits()
+        self.closed = np.zeros(len(fixed), dtype=bool)
+        self.closed[closed] = True
         self.tol = max(MASS_DRIFT_PER_RTOL * rtol, 1e-6)
         self.m0 = None
 

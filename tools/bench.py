@@ -58,7 +58,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import hisnet  # noqa: E402
-from hisnet.solve import SolverOptions, band_order, integrate_scenario, rhs_backend  # noqa: E402
+from hisnet.solve import SolverOptions, band_order, half_bandwidths, integrate_scenario, rhs_backend  # noqa: E402
 
 CASES = {
     "halfcar roll_50kNm": ("circuits/halfcar.yaml", "roll_50kNm"),
@@ -322,9 +322,7 @@ def half_bandwidth(circuit_path: str) -> int:
     """The larger half-bandwidth of the circuit's Jacobian in CVODE's state order (band_order)."""
     system = hisnet.assemble(hisnet.load(ROOT / circuit_path))
     pattern = system.jac_sparsity().tocsc()
-    iperm = np.argsort(band_order(pattern))
-    coo = pattern.tocoo()
-    return int(np.abs(iperm[coo.row] - iperm[coo.col]).max())
+    return max(half_bandwidths(pattern, band_order(pattern)))
 
 
 def spool_openings(circuit_path: str, scenario_name: str, end_time: float | None) -> int:

@@ -11,16 +11,9 @@ from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 import hisnet
 from hisnet import compiled
-from hisnet.solve import SolverOptions, band_order, integrate_scenario
+from hisnet.solve import SolverOptions, band_order, half_bandwidths, integrate_scenario
 
 needs_numba = pytest.mark.skipif(not compiled.available(), reason="numba is not installed")
-
-
-def half_bandwidths(pattern, perm):
-    iperm = np.argsort(perm)
-    coo = pattern.tocoo()
-    r, c = iperm[coo.row], iperm[coo.col]
-    return int((r - c).max()), int((c - r).max())
 
 
 @pytest.fixture(scope="module")
