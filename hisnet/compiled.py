@@ -306,24 +306,30 @@ def _reg_root(x, delta):
     return x / (x * x + delta * delta) ** 0.25
 
 
-def _fluid_properties(p, fc, kc):
-    """Specific volume, dv/dp and enthalpy at pressure ``p``: Fluid.properties of one value."""
+def _fluid_properties(p, fc, kc, need_h=True):
+    """Specific volume, dv/dp and enthalpy at pressure ``p``: Fluid.properties of one value.
+    Without ``need_h`` the enthalpy (a logarithm or a power more) is left at 0: the pressure
+    recovery's Newton iterations read v and dv only, which come out the same to the bit."""
     liquid = kc[K_LIQUID]
+    h = 0.0
     if liquid == 0:  # constant bulk modulus
         e = math.exp(-(p - fc[C_P_REF]) / fc[C_BETA0])
         v = e / fc[C_RHO0]
-        h = fc[C_BETA0_RHO] * (1.0 - e)
+        if need_h:
+            h = fc[C_BETA0_RHO] * (1.0 - e)
         dv = -v / (fc[C_BETA0] + fc[C_B1] * p)
     elif liquid == 1:  # bulk-modulus slope 1: logarithmic enthalpy
         b = fc[C_BETA0] + fc[C_B1] * p
         v = (b / fc[C_BR]) ** fc[C_NEG_INV_B1] / fc[C_RHO0]
-        h = fc[C_BR_RHO] * math.log(b / fc[C_BR])
+        if need_h:
+            h = fc[C_BR_RHO] * math.log(b / fc[C_BR])
         dv = -v / b
     else:
         b = fc[C_BETA0] + fc[C_B1] * p
         v = math.exp(math.log(b / fc[C_BR]) * fc[C_NEG_INV_B1]) / fc[C_RHO0]
         dv = -v / b
-        h = (b * v - fc[C_BR_RHO]) / fc[C_B1_M1]
+        if need_h:
+            h = (b * v - fc[C_BR_RHO]) / fc[C_B1_M1]
     if kc[K_AIR] == 1:
         n = fc[C_AIR_N]
         floor = fc[C_GAS_FLOOR]
@@ -331,13 +337,14 @@ def _fluid_properties(p, fc, kc):
         law = fc[C_GAS_COEFF] * math.exp(math.log(fc[C_P_ATM] / pg) / n)
         dlaw = -law / (n * pg)
         d = min(p - floor, 0.0)
-        if kc[K_AIR_ISO] == 1:
-            h_law = fc[C_GAS_COEFF_PATM] * math.log(pg / fc[C_P_REF])
-        else:
-            h_law = fc[C_AIR_N_NM1] * (pg * law - fc[C_GAS_H_REF])
         v = v + (law + dlaw * d)
         dv = dv + dlaw
-        h = h + (h_law + law * d + 0.5 * dlaw * d * d)
+        if need_h:
+            if kc[K_AIR_ISO] == 1:
+                h_law = fc[C_GAS_COEFF_PATM] * math.log(pg / fc[C_P_REF])
+            else:
+                h_law = fc[C_AIR_N_NM1] * (pg * law - fc[C_GAS_H_REF])
+            h = h + (h_law + law * d + 0.5 * dlaw * d * d)
     if p < fc[C_CAV_ONSET]:
         w = fc[C_CAV_BAND]
         k = fc[C_CAV_K]
@@ -346,8 +353,9 @@ def _fluid_properties(p, fc, kc):
         m = max(u, w)
         v = v + k * (uc * uc / (4.0 * w) + max(u - w, 0.0))
         dv = dv + -k * uc / (2.0 * w)
-        h = h + (fc[C_CAV_H_REF] - k * (uc**3.0 / (12.0 * w) + 0.5 * (m * m - w * w)))
-    else:
+        if need_h:
+            h = h + (fc[C_CAV_H_REF] - k * (uc**3.0 / (12.0 * w) + 0.5 * (m * m - w * w)))
+    elif need_h:
         h = h + fc[C_CAV_H_REF]
     return v, dv, h
 
@@ -420,7 +428,7 @@ def _pressures(y, p_all, fp, ip):
         hi = math.inf
         ok = False
         for _ in range(NEWTON_MAX_ITER):
-            v, dv, _h = _fluid_properties(p, fc, kc)
+            v, dv, _h = _fluid_properties(p, fc, kc, False)
             V, dV = _node_volume(i, p, vg, fp, ip, fc)
             g = m * v - V
             if abs(g) <= eps8 * abs(V):  # g at round-off: p is as good as it gets
