@@ -630,12 +630,15 @@ class System:
         node = np.max(np.abs(V / self.fluid.specific_volume(p) - m), axis=0) / self.m_static
         return {"circuit": circ, "node": node}
 
-    def energy(self, y, road=None, p=None) -> dict[str, float]:
+    def energy(self, y, road=None, p=None) -> dict:
         """Stored energy by kind, relative to static equilibrium (J). Their sum ``total`` can only
         fall once the inputs stop (passive system); see the module docstring for the bound.
         ``road`` = (z_r, z_r') per corner (None: flat road) measures each tyre's deflection from
-        its road; ``p``: the pressures of ``y``, when the caller has them."""
-        q, v = y[self.mq], y[self.mv]
+        its road; ``p``: the pressures of ``y``, when the caller has them. ``y`` may be rows of
+        states (with ``road`` and ``p`` rows alike): every kind is then an array, one entry a row,
+        from one numpy expression over all of them (the run's energy check takes 400 rows)."""
+        y = np.asarray(y, dtype=float)
+        q, v = y[..., self.mq], y[..., self.mv]
         p = self.pressures(y) if p is None else p
         kinetic, springs, tyres = self.mech.energy(q, v, None if road is None else road[0])
         fl = self.fluid
@@ -644,27 +647,28 @@ class System:
         # fluid compression m*(e(p) - e(p_s)) (the sum of m*e(p_s) is constant in a closed circuit)
         # plus p_s times the chamber volume swept: the work of the static rod force, which the
         # spring preload carries (see vehicle.py)
-        compression = float(np.sum(mass * (fl.internal_energy(p) - fl.internal_energy(ps))))
-        compression += float(ps * np.sum(self.BS @ q))
-        wall = float(np.sum(0.5 * self.c_wall * (p**2 - ps**2)))
-        gas = 0.0
+        compression = np.sum(mass * (fl.internal_energy(p) - fl.internal_energy(ps)), axis=-1)
+        compression = compression + ps * np.sum(q @ self.BS.T, axis=-1)
+        wall = np.sum(0.5 * self.c_wall * (p**2 - ps**2), axis=-1)
+        zero = np.zeros(y.shape[:-1])
+        gas = zero.copy()
         for fam, idx in self.volume_terms:
-            gas += float(np.sum(fam.gas_energy(p[idx], ps)))
-        kin_fluid = 0.0
-        friction_store = 0.0
-        spool = 0.0
+            gas = gas + np.sum(fam.gas_energy(p[..., idx], ps), axis=-1)
+        kin_fluid = zero.copy()
+        friction_store = zero.copy()
+        spool = zero.copy()
         for f in self.edge_families:
             if hasattr(f, "kinetic_energy"):
-                kin_fluid += float(np.sum(f.kinetic_energy(y[f.states])))
-                friction_store += f.friction_storage(y)
+                kin_fluid = kin_fluid + np.sum(f.kinetic_energy(y[..., f.states]), axis=-1)
+                friction_store = friction_store + f.friction_storage(y)
             if hasattr(f, "spool_energy") and f.n_spools:
-                spool += float(np.sum(f.spool_energy(y[f.x], y[f.v])))
+                spool = spool + np.sum(f.spool_energy(y[..., f.x], y[..., f.v]), axis=-1)
         pb, pr = self.end_stop_penetration(q)
-        stops = float(np.sum(self.k_stop * (ramp_integral(pb, STOP_EPS) + ramp_integral(pr, STOP_EPS))))
+        stops = np.sum(self.k_stop * (ramp_integral(pb, STOP_EPS) + ramp_integral(pr, STOP_EPS)), axis=-1)
         out = {
-            "kinetic": float(kinetic),
-            "springs": float(springs),
-            "tyres": float(tyres),
+            "kinetic": kinetic,
+            "springs": springs,
+            "tyres": tyres,
             "fluid_compression": compression,
             "pipe_walls": wall,
             "gas": gas,
@@ -673,6 +677,8 @@ class System:
             "spools": spool,
             "end_stops": stops,
         }
+        if y.ndim == 1:
+            out = {k: float(val) for k, val in out.items()}
         out["total"] = sum(out.values())
         return out
 

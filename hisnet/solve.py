@@ -267,15 +267,42 @@ class _CvodeStepper:
     """SUNDIALS CVODE (through scikit-sundae) behind the step-by-step interface of scipy's
     ``OdeSolver``: ``step()``, ``t``, ``y``, ``status``, ``sample(ts)`` and the counters.
 
-    Each ``step()`` is one internal CVODE step (``onestep`` mode, never past the segment end);
-    ``sample`` interpolates inside the last step with CVODE's own interpolant. ``perm`` is the
-    order in which CVODE sees the states (``rhs_into``, ``jac_into`` and ``pattern`` are in that
-    order); ``t``, ``y`` and ``sample`` are in the system's order."""
+    Each ``step()`` advances to the next output time of ``grid`` (CVODE's normal mode: it steps
+    past it and interpolates), or to the segment end ``t_bound``, which it never passes. Why not
+    one internal step a call (``onestep``): each call of scikit-sundae costs some 20-60 us of
+    Python around CVODE (a result object, the stop time set and cleared), as much as the step
+    itself on the half car, and after an interpolated sample CVODE's next ``onestep`` call returns
+    the step it already returned without taking one, so that a count of the calls overstated the
+    steps (by the number of samples: 11,178 counted for 8,571 taken on the half car's
+    ``roll_50kNm``). ``perm`` is the order in which CVODE sees the states (``rhs_into``,
+    ``jac_into`` and ``pattern`` are in that order); ``t``, ``y`` and ``sample`` are in the
+    system's order.
 
-    def __init__(self, rhs_into, jac_into, t0, y0, t_bound, opts, atol, pattern, linear, perm, max_step):
+    ``steps`` counts CVODE's accepted steps from the times of its right-hand-side calls, which
+    scikit-sundae does not report: every step attempt starts with a call at its new time ``t_n +
+    h`` (the Newton iterations and CVODE's own difference quotients keep that time), a retry after a
+    failed attempt goes back to a shorter step, so a call at a later time than the last one opens
+    a step after an accepted one. The count is high by the start-up calls of CVODE's first-step
+    estimate, one to three a segment (8,575 against CVODE's 8,571 on the half car, 23,229 against
+    23,225 on the full car's ``roll_100kNm``); ``rejected`` counts the retries."""
+
+    def __init__(self, rhs_into, jac_into, t0, y0, t_bound, opts, atol, pattern, linear, perm, max_step, grid, bad):
         from sksundae.cvode import CVODE
 
         self.nfev_outside = 0  # rhs calls made by our own Jacobian, which CVODE does not count
+        self.steps = self.rejected = 0
+        self._t_call = t0  # time of the last rhs call: the first one, at t0, opens no step
+
+        def counted(tt, ycv, out):
+            if tt > self._t_call:
+                self.steps += 1
+                if bad and self._t_call > bad["t"]:
+                    bad.clear()  # an accepted step has passed the earliest non-finite rate
+            elif tt < self._t_call:
+                self.rejected += 1
+            self._t_call = tt
+            rhs_into(tt, ycv, out)
+
         options = dict(
             method="BDF",
             rtol=opts.rtol,
@@ -293,28 +320,36 @@ class _CvodeStepper:
         if jac_into is not None:
             options["jacfn"] = jac_into
         self._perm, self._iperm = perm, np.argsort(perm)
-        self._cv = CVODE(rhs_into, **options)
+        self._cv = CVODE(counted, **options)
         r = self._cv.init_step(t0, np.asarray(y0, dtype=float)[perm])
         if not r.success:
             raise RuntimeError(r.message)
         self.t, self.y = t0, np.array(y0, dtype=float)
         self.t_bound = t_bound
+        # the output times this segment passes, then its end
+        inside = grid[(grid > t0) & (grid < t_bound)]
+        self._targets = [float(tk) for tk in inside] + [float(t_bound)]
+        self._next = 0
         self.status = "running"
         self.nfev = self.njev = self.nlu = 0
 
     def step(self):
-        r = self._cv.step(self.t_bound, method="onestep", tstop=self.t_bound)
+        target = self._targets[self._next]
+        r = self._cv.step(target, method="normal", tstop=self.t_bound)
         self.nfev, self.njev = int(r.nfev), int(r.njev)
         if not r.success:
             self.status = "failed"
             return r.message
         self.t = float(r.t)
         self.y = r.y[self._iperm]
+        if self.t >= target:
+            self._next += 1
         if self.t >= self.t_bound:
             self.status = "finished"
         return None
 
     def sample(self, ts):
+        """The states at output times ``ts`` (s), none later than the last ``step()``'s time."""
         out = np.empty((len(ts), len(self.y)))
         for k, tk in enumerate(ts):
             out[k] = self._cv.step(float(tk)).y[self._iperm] if tk < self.t else self.y
@@ -443,7 +478,7 @@ def integrate_scenario(system, scenario, options: SolverOptions | None = None, y
                 return getattr(integrate, method)(fun, t_start, y_start, tb, **kwargs)
 
             if opts.method == "CVODE":
-                solver = _cvode_stepper(system, kernel, inp, fun, bad, ta, y, tb, opts, atol, pattern, linear)
+                solver = _cvode_stepper(system, kernel, inp, fun, bad, ta, y, tb, opts, atol, pattern, linear, grid)
             else:
                 solver = scipy_solver(ta, y, opts.method)
             stats.segments += 1
@@ -564,8 +599,8 @@ def _energy_residual(system, scenario, t, Y, P=None) -> float:
     else:
         roads = None
     pick = np.unique(np.linspace(0, len(t) - 1, min(len(t), ENERGY_SAMPLES)).astype(int))
-    road = (lambda k: None) if roads is None else roads.__getitem__
-    energy = np.array([system.energy(Y[k], road(k), None if P is None else P[k])["total"] for k in pick])
+    picked = None if roads is None else tuple(np.array([roads[k][j] for k in pick]) for j in (0, 1))
+    energy = system.energy(Y[pick], picked, None if P is None else P[pick])["total"]
     rise = energy - energy[0] - work[pick]
     # relative to the energy the system holds or is given: an undamped ring's E - E(0) is the
     # integrator's noise alone and no scale for it
@@ -594,7 +629,8 @@ def _advance(solver, system, stats, Y, grid, pos, bad, failure, progress, check)
                 raise _Stop
             if bad and (solver.t > bad["t"] or "times" not in bad):
                 bad.clear()  # CVODE's trials: only once a step has passed the earliest bad rate
-            stats.steps += 1
+            if not isinstance(solver, _CvodeStepper):  # a CVODE stepper counts its own
+                stats.steps += 1
             if not np.isfinite(solver.y).all():
                 stats.status = "failed"
                 stats.message = divergence_message(system, solver.t, solver.y)
@@ -684,7 +720,7 @@ class _MassGuard:
             raise _Rollback
 
 
-def _cvode_stepper(system, kernel, inp, fun, bad, ta, y, tb, opts, atol, pattern, linear):
+def _cvode_stepper(system, kernel, inp, fun, bad, ta, y, tb, opts, atol, pattern, linear, grid):
     """A :class:`_CvodeStepper` for one segment, its right-hand side and Jacobian callbacks bound
     to the segment's inputs: the compiled kernel in CVODE's state order and its grouped
     finite-difference Jacobian, or the numpy right-hand side with CVODE's difference quotients
@@ -721,7 +757,7 @@ def _cvode_stepper(system, kernel, inp, fun, bad, ta, y, tb, opts, atol, pattern
             if not np.isfinite(out).all():
                 non_finite(tt, ycv, out)
 
-        return _CvodeStepper(rhs_into, None, ta, y, tb, opts, atol, cv_pattern, linear, perm, max_step)
+        return _CvodeStepper(rhs_into, None, ta, y, tb, opts, atol, cv_pattern, linear, perm, max_step, grid, bad)
 
     ordered = kernel.ordered(perm)
 
@@ -733,7 +769,7 @@ def _cvode_stepper(system, kernel, inp, fun, bad, ta, y, tb, opts, atol, pattern
         ordered.jacobian_into(tt, ycv, fcv, out, inp.loads(tt), inp.flows(tt), inp.road(tt))
         stepper.nfev_outside += kernel.n_groups
 
-    stepper = _CvodeStepper(rhs_into, jac_into, ta, y, tb, opts, atol, cv_pattern, linear, perm, max_step)
+    stepper = _CvodeStepper(rhs_into, jac_into, ta, y, tb, opts, atol, cv_pattern, linear, perm, max_step, grid, bad)
     return stepper
 
 
@@ -752,6 +788,8 @@ class _NonFinite(ArithmeticError):
 def _count(stats: RunStats, solver) -> None:
     if solver is not None:
         stats.nfev += solver.nfev + getattr(solver, "nfev_outside", 0)
+        if isinstance(solver, _CvodeStepper):
+            stats.steps += solver.steps
         stats.njev += solver.njev
         stats.nlu += solver.nlu
 

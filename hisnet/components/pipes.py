@@ -353,7 +353,8 @@ class Pipes(EdgeFamily):
         return q
 
     def _uf(self, y):
-        return y[self.uf].reshape(self.n_uf, len(UNSTEADY_N))
+        """The unsteady-friction states as (segments x terms), of one state or of rows."""
+        return y[..., self.uf].reshape(y.shape[:-1] + (self.n_uf, len(UNSTEADY_N)))
 
     def friction_drop(self, y):
         """Friction pressure drop of every segment with a flow state, Pa."""
@@ -403,13 +404,14 @@ class Pipes(EdgeFamily):
         return 0.5 * self.inertance * q**2
 
     def friction_storage(self, y):
-        """Energy held by the unsteady-friction states (see the module docstring), J."""
+        """Energy held by the unsteady-friction states (see the module docstring), J: one value,
+        or one a row of ``y``."""
         if not self.n_uf:
-            return 0.0
-        q = y[self.states][self.uf_seg, None]
+            return np.zeros(np.shape(y)[:-1])
+        q = y[..., self.states][..., self.uf_seg, None]
         u = self._uf(y) - self.uf_m * q
         r = self.resistance[self.uf_seg, None]
-        return float(np.sum(r * u**2 / (4.0 * self.uf_rate * self.uf_m)))
+        return np.sum(r * u**2 / (4.0 * self.uf_rate * self.uf_m), axis=(-2, -1))
 
     def friction_dissipation(self, y, flows=None):
         """Power dissipated by pipe friction, k*l*(Q^2 + sum(y_i^2/(2*m_i))) over the segments plus

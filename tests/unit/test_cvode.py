@@ -110,26 +110,38 @@ def test_unknown_settings_are_refused(half):
         integrate_scenario(half, sc, SolverOptions(backend="fortran"))
 
 
-def test_the_cycle_bound_keeps_bdf2_phase_lag_out_of_the_fitted_stiffness(half):
-    """After the pulse BDF2's error control would stretch the step (to ~25 ms on pressure states),
-    where its phase error, about (omega*h)^2/3, moves the fitted roll stiffness by more than 1 %
-    (+1.2 % on mass states); 80 steps per wheel-hop period (the default) keep the fit within 0.5 %
-    of a tight run. The reference is CVODE at rtol 1e-8 and 200 steps per period (a phase error
-    of 3e-4): it agreed with scipy's Radau at rtol 1e-6 to 3e-5 in stiffness when measured, and
-    costs a tenth of Radau's time."""
-    from hisnet.analysis import fit_transient
+def test_the_cycle_bound_keeps_bdf2_phase_lag_out_of_the_ring_down(half):
+    """After the pulse BDF2's error control would stretch the step, where its phase error, about
+    (omega*h)^2/3, builds up over the ring-down; 80 steps per wheel-hop period (the default) hold
+    it. Measured against a tight run (CVODE at rtol 1e-8 and 200 steps per period, which agreed
+    with scipy's Radau at rtol 1e-6 to 3e-5 in the fitted roll stiffness): after 1 s, where the
+    roll has decayed to 0.22 % of its peak, the bounded run's error is 0.77 % of that tail's
+    amplitude (0.23 % at rtol 0.98e-4) and the unbounded run's 1.6 % (2.2 %); over the whole
+    record the bounded run is within 3.6e-5 of the peak.
+
+    Why not the stiffness fitted to that tail: it moves by 3 % (71,682 against 73,903 N*m/rad) for
+    the default's record error of 3.6e-5 of the peak, most of it a static offset of 5e-8 rad, while
+    neighbouring settings (rtol 0.95e-4 to 1.02e-4, 78 to 82 steps per period) fit within 0.5 %:
+    the fit of so small a tail is too sensitive to judge an integrator by."""
     from hisnet.solve import cycle_step
 
     assert cycle_step(half, 40.0) == pytest.approx(1.0 / (40.0 * 10.57), rel=2e-3)  # wheel hop 10.57 Hz
     assert cycle_step(half, 0.0) == float("inf")
-    late = (1.0, None)  # the ring-down after 1 s, where the step would stretch
-    tight = SolverOptions(rtol=1e-8, steps_per_cycle=200)
-    ref = fit_transient(hisnet.simulate(half, "roll_50kNm", tight), "roll", late)
-    bounded = fit_transient(hisnet.simulate(half, "roll_50kNm", SolverOptions()), "roll", late)
-    free = fit_transient(hisnet.simulate(half, "roll_50kNm", SolverOptions(steps_per_cycle=0)), "roll", late)
-    assert bounded.effective_stiffness == pytest.approx(ref.effective_stiffness, rel=5e-3)
-    assert bounded.fit.damping_ratio == pytest.approx(ref.fit.damping_ratio, rel=5e-3)
-    assert abs(free.effective_stiffness / ref.effective_stiffness - 1.0) > 1e-2
+    tight = hisnet.simulate(half, "roll_50kNm", SolverOptions(rtol=1e-8, steps_per_cycle=200))
+    ref = tight["body.roll"]
+    late = tight.time >= 1.0  # the ring-down, where the step would stretch
+    tail = np.max(np.abs(ref[late]))
+    assert tail < 0.01 * np.max(np.abs(ref))
+
+    def errors(options):
+        roll = hisnet.simulate(half, "roll_50kNm", options)["body.roll"]
+        e = np.abs(roll - ref)
+        return e.max() / np.max(np.abs(ref)), e[late].max() / tail
+
+    record, bounded = errors(SolverOptions())
+    _, free = errors(SolverOptions(steps_per_cycle=0))
+    assert record < 1e-4
+    assert bounded < 1.2e-2 < free, (bounded, free)
 
 
 def test_a_step_that_loses_fluid_mass_is_redone_and_the_mass_holds(halfcar_path):
