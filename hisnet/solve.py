@@ -263,6 +263,33 @@ class _Inputs:
         return None if self.flat else self.scenario.road_input(t, self.corners, self.tm)
 
 
+class _StepCounter:
+    """CVODE's accepted and retried steps, from the times of its right-hand-side calls (``count(t)``
+    at each; true when the call opens a step after an accepted one).
+
+    Every step attempt starts with a call at its new time ``t_n + h``; the Newton iterations and
+    CVODE's own difference quotients keep that time, and a retry after a failed attempt goes back
+    to a shorter step. So a call later than the last one opens a step after an accepted one
+    (``accepted``: that step's time), and one earlier starts a retry. The count is high by the
+    start-up calls of CVODE's first-step estimate, one to three a segment: 8,575 against CVODE's
+    8,571 on the half car's ``roll_50kNm``, 23,229 against 23,225 on the full car's
+    ``roll_100kNm`` (CVODE's own count read from a loop of its ``onestep`` mode)."""
+
+    def __init__(self, t0: float):
+        self.steps = self.rejected = 0
+        self.accepted = self._last = t0  # the first call, at t0, opens no step
+
+    def __call__(self, t: float) -> bool:
+        last, self._last = self._last, t
+        if t > last:
+            self.steps += 1
+            self.accepted = last
+            return True
+        if t < last:
+            self.rejected += 1
+        return False
+
+
 class _CvodeStepper:
     """SUNDIALS CVODE (through scikit-sundae) behind the step-by-step interface of scipy's
     ``OdeSolver``: ``step()``, ``t``, ``y``, ``status``, ``sample(ts)`` and the counters.
@@ -278,29 +305,18 @@ class _CvodeStepper:
     ``jac_into`` and ``pattern`` are in that order); ``t``, ``y`` and ``sample`` are in the
     system's order.
 
-    ``steps`` counts CVODE's accepted steps from the times of its right-hand-side calls, which
-    scikit-sundae does not report: every step attempt starts with a call at its new time ``t_n +
-    h`` (the Newton iterations and CVODE's own difference quotients keep that time), a retry after a
-    failed attempt goes back to a shorter step, so a call at a later time than the last one opens
-    a step after an accepted one. The count is high by the start-up calls of CVODE's first-step
-    estimate, one to three a segment (8,575 against CVODE's 8,571 on the half car, 23,229 against
-    23,225 on the full car's ``roll_100kNm``); ``rejected`` counts the retries."""
+    ``steps`` and ``rejected`` are CVODE's accepted and retried steps, counted from the times of its
+    right-hand-side calls (:class:`_StepCounter`), which scikit-sundae does not report."""
 
     def __init__(self, rhs_into, jac_into, t0, y0, t_bound, opts, atol, pattern, linear, perm, max_step, grid, bad):
         from sksundae.cvode import CVODE
 
         self.nfev_outside = 0  # rhs calls made by our own Jacobian, which CVODE does not count
-        self.steps = self.rejected = 0
-        self._t_call = t0  # time of the last rhs call: the first one, at t0, opens no step
+        self._count = count = _StepCounter(t0)
 
         def counted(tt, ycv, out):
-            if tt > self._t_call:
-                self.steps += 1
-                if bad and self._t_call > bad["t"]:
-                    bad.clear()  # an accepted step has passed the earliest non-finite rate
-            elif tt < self._t_call:
-                self.rejected += 1
-            self._t_call = tt
+            if count(tt) and bad and count.accepted > bad["t"]:
+                bad.clear()  # an accepted step has passed the earliest non-finite rate
             rhs_into(tt, ycv, out)
 
         options = dict(
@@ -332,6 +348,14 @@ class _CvodeStepper:
         self._next = 0
         self.status = "running"
         self.nfev = self.njev = self.nlu = 0
+
+    @property
+    def steps(self) -> int:
+        return self._count.steps
+
+    @property
+    def rejected(self) -> int:
+        return self._count.rejected
 
     def step(self):
         target = self._targets[self._next]

@@ -175,3 +175,33 @@ def test_the_mass_guard_does_not_scale_with_rtol(half):
     m0 = half.fluid_mass(y)[0]
     lost[half.index("node.acc1.m")] -= 1e-5 * m0 / half.cap[half.node_names.index("acc1")]  # 1e-5 of the oil
     assert guard._holds(y) and not guard._holds(lost)
+
+
+def test_the_step_count_read_from_the_rhs_calls_is_cvodes_own():
+    """The rule that counts CVODE's steps from its rhs calls' times (scikit-sundae reports none),
+    applied to the calls of a loop of CVODE's own onestep mode on a damped oscillator (each new
+    time that loop returns is one step): the same count, within the few start-up calls of the
+    first-step estimate; the retries it sees are retries (fewer than the steps)."""
+    from sksundae.cvode import CVODE
+
+    from hisnet.solve import _StepCounter
+
+    omega, zeta = 2 * np.pi * 10.0, 0.02
+    count = _StepCounter(0.0)
+
+    def rhs(t, y, out):
+        count(t)
+        out[0] = y[1]
+        out[1] = -(omega**2) * y[0] - 2 * zeta * omega * y[1]
+
+    t_end = 1.0
+    cv = CVODE(rhs, method="BDF", rtol=1e-6, atol=1e-9, max_order=2, linsolver="dense")
+    cv.init_step(0.0, np.array([1.0, 0.0]))
+    own, t = 0, 0.0
+    while t < t_end:
+        r = cv.step(t_end, method="onestep", tstop=t_end)
+        assert r.success
+        own, t = own + 1, float(r.t)
+    assert own > 1000
+    assert own <= count.steps <= own + 3, (count.steps, own)
+    assert 0 < count.rejected < 0.1 * own
