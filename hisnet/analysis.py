@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import HisnetError
+from .errors import HisnetError, Issue, PhysicalError
 
 
 @dataclass
@@ -736,6 +736,256 @@ def static_equilibrium(system, f_ext=None, road=None, fixed_dofs=None, fixed_val
     reaction = system.rhs(0.0, y, f, q_src, road_in)[system.mv] * mech.mass
     reaction[free] = 0.0
     return y, reaction
+
+
+# -- steady state ---------------------------------------------------------------------------------
+#: largest scaled residual of a steady state: each rate over the largest change that a step of one
+#: typical size (:meth:`StateLayout.typical_array`) of any state makes to it, so 1e-10 leaves every
+#: state within about 1e-10 of its typical size of the root (round-off stays below 1e-13)
+STEADY_TOL = 1e-10
+#: Newton iterations steady_state allows at each share of the source flows
+STEADY_MAX_ITER = 40
+
+
+class SteadyStateError(AnalysisError):
+    """No steady state exists, or none was found. ``expected``, ``found`` and ``hint`` complete
+    the message, for :func:`start_state`'s located error."""
+
+    def __init__(self, message: str, expected: str, found: str, hint: str):
+        super().__init__(message)
+        self.expected, self.found, self.hint = expected, found, hint
+
+
+def _reservoir_circuits(system) -> set[int]:
+    """The fluid circuits that an edge joins to a reservoir (a fixed-pressure node)."""
+    n_p = system.n_p
+    ids = np.asarray(system.fluid_circuit, dtype=int)
+    return {int(ids[min(a, z)]) for a, z in zip(system.flow_from, system.flow_to) if (a < n_p) != (z < n_p)}
+
+
+def _members(system, c: int) -> str:
+    names = system.circuit_members[c]
+    return ", ".join(names[:4]) + (f" and {len(names) - 4} more" if len(names) > 4 else "")
+
+
+def steady_state(
+    system,
+    f_ext=None,
+    q_src=None,
+    road=None,
+    road_rate=None,
+    rhs=None,
+    tol: float = STEADY_TOL,
+    full_output: bool = False,
+):
+    """The steady state under constant generalised loads ``f_ext`` (N, N*m per degree of freedom),
+    source flows ``q_src`` (m^3/s per flow source, positive into the circuit), road heights
+    ``road`` (m per corner) and road rates ``road_rate`` (m/s per corner; both None: a flat road):
+    every state's rate zero, except the boundary states (the mass that has left through each
+    reservoir and flow source), which integrate a steady outflow and keep their initial value, 0.
+
+    A fluid circuit that no reservoir holds (closed, or fed by flow sources alone) keeps the fluid
+    mass of :meth:`System.initial_state`: its node equations sum to the rate of that mass, so they
+    are singular, and one of them (its first node's) gives way to the mass constraint, as in
+    :func:`static_equilibrium`. Such a circuit has no steady state when its source flows do not sum
+    to zero (its mass grows without bound): :class:`SteadyStateError`.
+
+    Newton's method on all other states from :func:`static_equilibrium` under the same loads and
+    road (the steady state when nothing flows), with the Jacobian of the right-hand side by central
+    differences over its sparsity pattern, the columns of one colour together
+    (:class:`hisnet.frequency._Jacobian`), and the constraint rows exact (a node's mass is linear in
+    its state). The unknowns are scaled by their typical sizes and each residual row by the largest
+    entry of its scaled Jacobian row at the start, so ``tol`` bounds each rate relative to what a
+    typical-size change of a state does to it. Each step is halved until the residual's 2-norm
+    falls. Should Newton fail, the source flows are brought in by the shares of
+    ``CONTINUATION_SHARES``, each started from the state of the one before. ``rhs`` (default
+    :meth:`System.rhs`) is the right-hand side to use, e.g. a compiled kernel's
+    (:func:`hisnet.solve.rhs_backend`).
+
+    Returns the state; with ``full_output``, ``(y, info)`` with ``info`` holding ``iterations``
+    (Newton steps in all), ``jacobians`` and ``residual`` (the largest scaled residual). Raises
+    :class:`SteadyStateError` when there is no steady state, when Newton's method fails, and when
+    the state found holds a negative absolute pressure (a cavity beyond the model's range).
+    """
+    import scipy.sparse as sp
+    from scipy.sparse.linalg import splu
+
+    from .frequency import _Jacobian
+
+    mech = system.mech
+    n = system.n_states
+    f = np.zeros(mech.n) if f_ext is None else np.asarray(f_ext, dtype=float)
+    q = np.zeros(len(system.source_names)) if q_src is None else np.asarray(q_src, dtype=float)
+    corners = len(mech.corner_names)
+    road_in = None
+    if road is not None or road_rate is not None:
+        road_in = tuple(np.zeros(corners) if r is None else np.asarray(r, dtype=float) for r in (road, road_rate))
+    fun = system.rhs if rhs is None else rhs
+    ids = np.asarray(system.fluid_circuit, dtype=int)
+    held = _reservoir_circuits(system)
+    sealed = np.array([c for c in range(len(system.cap_circuit)) if c not in held], dtype=int)
+    for c in sealed:
+        mine = [j for j, node in enumerate(system.source_nodes) if ids[node] == c]
+        inflow = float(np.sum(q[mine])) if mine else 0.0
+        if inflow != 0.0 and abs(inflow) > 1e-12 * float(np.sum(np.abs(q[mine]))):
+            raise SteadyStateError(
+                f"no steady state: the flow sources feed {inflow * 6e4:+.6g} l/min into the fluid circuit of "
+                f"{_members(system, c)}, which no reservoir holds, so its fluid mass grows without bound",
+                expected="source flows that sum to zero at t = 0+ into each circuit without a reservoir",
+                found=f"a net inflow of {inflow:+.6g} m^3/s ({', '.join(system.source_names[j] for j in mine)})",
+                hint="join the circuit to a reservoir, balance its flow sources at t = 0, or write `start: rest`",
+            )
+    rest = system.initial_state()
+    m_rest = system.fluid_mass(rest)
+    cap_c = system.cap_circuit
+    free = np.setdiff1d(np.arange(n), np.arange(n)[system.bnd])
+    pos = {int(s): k for k, s in enumerate(free)}
+    first = [int(np.nonzero(ids == c)[0][0]) for c in sealed]  # the node equation each constraint replaces
+    keep = np.setdiff1d(np.arange(len(free)), [pos[system.pp.start + i] for i in first])
+    G = np.zeros((len(sealed), len(free)))
+    for r, c in enumerate(sealed):
+        for i in np.nonzero(ids == c)[0]:
+            G[r, pos[system.pp.start + int(i)]] = system.cap[i] / cap_c[c]
+    G = sp.csr_matrix(G)
+    T = system.layout.typical_array()[free]
+    jac = _Jacobian(system, fun)
+
+    def raw(y, share):
+        dy = fun(0.0, y, f, share * q, road_in)
+        mass = (system.fluid_mass(y)[sealed] - m_rest[sealed]) / cap_c[sealed]
+        return np.concatenate([np.asarray(dy)[free][keep], mass])
+
+    def jacobian(y, share):
+        J = jac(y, f, share * q, road_in).tocsr()[free][:, free]
+        return sp.vstack([J[keep], G]).tocsr() @ sp.diags(T)
+
+    info = {"iterations": 0, "jacobians": 0, "residual": np.inf}
+
+    def newton(y, share, S=None):
+        """Newton's method from ``y`` at ``share`` of the source flows: (y, converged, row scales)."""
+        J = None
+        if S is None:  # the row scales, from the Jacobian at the first start
+            J = jacobian(y, share)
+            info["jacobians"] += 1
+            big = np.asarray(abs(J).max(axis=1).todense()).ravel()
+            S = 1.0 / np.where(big > 0, big, 1.0)
+        r = S * raw(y, share)
+        for _ in range(STEADY_MAX_ITER):
+            info["residual"] = float(np.max(np.abs(r))) if len(r) else 0.0
+            if not np.all(np.isfinite(r)):
+                return y, False, S
+            if info["residual"] <= tol:
+                return y, True, S
+            if J is None:
+                J = jacobian(y, share)
+                info["jacobians"] += 1
+            try:
+                du = splu((sp.diags(S) @ J).tocsc()).solve(-r)
+            except RuntimeError:  # an exactly singular Jacobian
+                return y, False, S
+            info["iterations"] += 1
+            norm, lam = float(np.linalg.norm(r)), 1.0
+            for _ in range(30):
+                trial = y.copy()
+                trial[free] += lam * T * du
+                rt = S * raw(trial, share)
+                if np.all(np.isfinite(rt)) and np.linalg.norm(rt) < norm:
+                    break
+                lam *= 0.5
+            else:
+                return y, False, S
+            y, r, J = trial, rt, None
+        info["residual"] = float(np.max(np.abs(r))) if len(r) else 0.0
+        return y, info["residual"] <= tol, S
+
+    try:
+        y_start, _ = static_equilibrium(system, f, road_in[0] if road_in is not None else None)
+    except AnalysisError:
+        y_start = rest
+    with np.errstate(all="ignore"):
+        y, ok, S = newton(y_start.copy(), 1.0)
+        if not ok and np.any(q):
+            y = y_start.copy()
+            for share in CONTINUATION_SHARES:
+                y, ok, S = newton(y, share, S)
+                if not ok:
+                    break
+    if not ok:
+        r = np.abs(S * raw(y, 1.0))
+        k = int(np.nanargmax(np.where(np.isfinite(r), r, np.inf)))
+        where = free[keep[k]] if k < len(keep) else None
+        what = f"the rate of {system.layout.names[where]}" if where is not None else "a closed circuit's mass"
+        raise SteadyStateError(
+            f"no steady state found: Newton's method stopped after {info['iterations']} iterations with a scaled "
+            f"residual of {info['residual']:.3g} (tolerance {tol:g})",
+            expected="a state at which every rate is zero under the inputs at t = 0+",
+            found=f"the largest residual in {what}",
+            hint="check that the inputs at t = 0 can be held steadily (a flow the circuit can pass), "
+            "or write `start: rest`",
+        )
+    if system.n_p:
+        p = system.pressures(y)
+        i = int(np.argmin(p))
+        if not p[i] >= 0.0:
+            raise SteadyStateError(
+                f"no steady state within the model: it needs an absolute pressure of {p[i] / 1e6:.4g} MPa at node "
+                f"{system.node_names[i]} (a cavity beyond the model's range)",
+                expected="a steady state with every absolute pressure above zero",
+                found=f"{p[i]:.6g} Pa at node {system.node_names[i]}",
+                hint="lower the flows at t = 0 or raise the supply pressure, or write `start: rest`",
+            )
+    return (y, info) if full_output else y
+
+
+def start_state(system, scenario, rhs=None) -> np.ndarray:
+    """The state a run of ``scenario`` starts from, as its ``start`` key says: ``rest``, the
+    system's :meth:`~hisnet.assembly.System.initial_state`; ``steady``, :func:`steady_state` under
+    the scenario's inputs just after t = 0 (:meth:`hisnet.scenarios.Scenario.start_inputs`).
+    ``rhs``: the right-hand side the run uses (see :func:`steady_state`). A steady state that
+    does not exist or is not found raises :class:`~hisnet.errors.PhysicalError` located at the
+    scenario's ``start`` key."""
+    start = getattr(scenario, "start", "rest")
+    if start == "rest":
+        return system.initial_state()
+    if start != "steady":
+        raise PhysicalError(
+            [
+                _start_issue(
+                    system,
+                    scenario,
+                    f"unknown start {start!r}",
+                    expected="`rest` or `steady`",
+                    found=repr(start),
+                    hint="write `start: rest` or `start: steady`",
+                )
+            ]
+        )
+    mech = system.mech
+    f, q, road = scenario.start_inputs(mech.n, system.source_names, mech.corner_names)
+    z, zd = (None, None) if road is None else road
+    try:
+        return steady_state(system, f, q, z, zd, rhs=rhs)
+    except SteadyStateError as exc:
+        raise PhysicalError(
+            [_start_issue(system, scenario, str(exc), expected=exc.expected, found=exc.found, hint=exc.hint)]
+        ) from None
+
+
+def _start_issue(system, scenario, message: str, **kw) -> Issue:
+    """An error at the ``start`` key of ``scenario`` (its line when it came from the circuit file)."""
+    c = system.circuit
+    line, col = scenario.start_mark or (None, None)
+    src = c.source_lines[line - 1] if line and line <= len(c.source_lines) else None
+    return Issue(
+        "physics",
+        f"scenarios.{scenario.name}.start",
+        message,
+        file=c.file,
+        line=line,
+        column=col,
+        source_line=src,
+        **kw,
+    )
 
 
 def static_stiffness(system, mode: str = "roll", tyres: bool = True, load: float | None = None) -> StaticStiffness:

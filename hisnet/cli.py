@@ -583,6 +583,7 @@ def cmd_draw(args) -> int:
 
 def cmd_check(args) -> int:
     from . import assemble
+    from .analysis import start_state
     from .inspect import format_report, inspect_system
     from .solve import SolverOptions
 
@@ -590,6 +591,7 @@ def cmd_check(args) -> int:
     opts = SolverOptions.from_circuit(system.circuit)
     for scenario in system.circuit.scenarios.values():  # what each scenario's run will need, before it
         _check_budget(system, scenario, opts)
+        start_state(system, scenario)  # a steady start that cannot be found: its located error now
     report = inspect_system(system)
     if args.json:
         print(json.dumps(report, indent=2, default=str))

@@ -345,13 +345,18 @@ def sections() -> list[Section]:
                 out.append(Section(gpath, title, g.doc[0].upper() + g.doc[1:] + ".", keys_of(g.params, gpath)))
     out += [
         Section(
-            "initial", "`initial`", "The static state the run starts from.", keys_of(loader.INITIAL_PARAMS, "initial")
+            "initial",
+            "`initial`",
+            "The static state a run starts from at rest (and whose fluid masses a steady start keeps).",
+            keys_of(loader.INITIAL_PARAMS, "initial"),
         ),
         Section(
             "scenarios.<scenario>",
             "`scenarios.<scenario>`",
             "Named inputs of a run (`hisnet run CIRCUIT --scenario NAME`). The integrator restarts at every "
-            "time an input jumps.",
+            "time an input jumps. A run starts at rest, or with `start: steady` at the steady state of the "
+            "inputs just after t = 0: every rate zero but the outflows through reservoirs and flow sources, "
+            'each circuit without a reservoir holding its fluid mass at rest (hisnet/scenarios.py, "Start").',
             keys_of(scenarios.SCENARIO_PARAMS, "scenarios.<scenario>"),
         ),
         Section(

@@ -588,7 +588,7 @@ class _Reader:
             ):
                 continue
             extra = ("loads", "flows", "road", "track", "body_points", "lateral_acceleration")
-            values, _ = self.params(m, spath, sc.SCENARIO_PARAMS, extra=extra)
+            values, marks = self.params(m, spath, sc.SCENARIO_PARAMS, extra=extra)
             loads = []
             raw_loads = m.get("loads") or []
             if not isinstance(raw_loads, list):
@@ -643,7 +643,16 @@ class _Reader:
             lateral = sc.read_lateral(self, m, spath, body, corners)  # a_y(t) and its load per unit a_y
             if _complete(values, sc.SCENARIO_PARAMS):
                 out[str(name)] = sc.Scenario(
-                    str(name), values["end_time"], values["output_interval"], loads, flows, road, track, points
+                    str(name),
+                    values["end_time"],
+                    values["output_interval"],
+                    loads,
+                    flows,
+                    road,
+                    track,
+                    points,
+                    start=values["start"],
+                    start_mark=marks.get("start", marks[""]),
                 )
                 if lateral is not None:
                     out[str(name)].lateral, out[str(name)].lateral_gain = lateral

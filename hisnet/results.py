@@ -25,7 +25,8 @@ mix in one folder (:func:`check_output_dir`). ``Result.load(dir)`` reads a run b
 metadata.
 
 ``meta`` holds: ``circuit`` (the circuit file as given), ``circuit_sha256`` (of its text),
-``circuit_name``, ``scenario``, ``scenario_settings`` (``end_time``, ``output_interval``, s),
+``circuit_name``, ``scenario``, ``scenario_settings`` (``end_time``, ``output_interval``, s; ``start``:
+``rest``, ``steady`` or ``y0``, a state given to :func:`~hisnet.solve.simulate`),
 ``hisnet_version``, ``solver_settings`` (``method``, ``rtol``, ``atol_scale``, ``max_step``, ``max_order``,
 ``backend``, ``linear_solver``, ``steps_per_cycle``),
 ``n_states``, ``node_types`` (node name -> YAML type), ``corners``, ``warnings`` (the circuit's
@@ -246,7 +247,11 @@ class Result:
             "circuit_sha256": hashlib.sha256(text.encode()).hexdigest() if circuit.source_lines else None,
             "circuit_name": circuit.name,
             "scenario": scenario.name,
-            "scenario_settings": {"end_time": scenario.end_time, "output_interval": scenario.output_interval},
+            "scenario_settings": {
+                "end_time": scenario.end_time,
+                "output_interval": scenario.output_interval,
+                "start": getattr(scenario, "start", "rest"),
+            },
             "hisnet_version": __version__,
             "solver_settings": {
                 "method": options.method,

@@ -55,6 +55,29 @@ body about its roll axis and the wheels through the roll centres and the unsprun
 
     lateral_acceleration: {shape: ramp, value: 0.8 g_n, start: 0.5 s, duration: 8 s}
 
+Start (``start``). A run starts at ``rest`` (the default: :meth:`hisnet.assembly.System.initial_state`,
+nothing moving or flowing, every node at the circuit's initial pressure) or ``steady``: at the steady
+state of the inputs just after t = 0, as the first integration segment sees them (a pulse, a flow or
+a step that begins at 0 is on; :meth:`Scenario.start_inputs`), found by
+:func:`hisnet.analysis.steady_state`. Every rate is zero there except those of the boundary states,
+the mass that has left through each reservoir and flow source, which grow with a steady outflow from
+0; a circuit that no reservoir holds keeps the fluid mass it has at rest. A line that draws a steady
+flow before a valve closes, the classic water-hammer case::
+
+    closure:
+      end_time: 115 ms
+      start: steady                # every segment already carries the 1.5 l/min, at Poiseuille's drop
+      flows:
+        end: {flow: -1.5 l/min, stop: 1 ms}
+
+A flow source that feeds a circuit without a reservoir has no steady state (its mass grows without
+bound); that, a Newton's method that does not converge, or a steady state below zero absolute
+pressure is an error at the ``start`` key, before the run. A ``y0`` given to
+:func:`hisnet.solve.simulate` replaces the start. Every command that runs a scenario (``run``,
+``analyze``, ``compare``, ``sweep``, ``layouts``, ``handling``'s manoeuvres) starts it so, and ``check``
+finds its steady state; ``frf`` and ``modes`` read no scenario (they linearise at the static
+equilibrium).
+
 ``body_points`` names points of the body (``{driver_seat: {x: 0.4 m, y: 0.35 m}}``) whose vertical
 acceleration becomes the channel ``body_point.<name>.az`` (:mod:`hisnet.results`).
 """
@@ -75,9 +98,19 @@ LOAD_KINDS = {"bounce_force": ("force", 0), "roll_moment": ("moment", 1), "pitch
 ROAD_KINDS = ("ramp", "bump", "sine", "chirp", "table")
 FLOW_SHAPES = ("history",) + SHAPES
 
+#: what a run starts from (see the module docstring, "Start")
+STARTS = ("rest", "steady")
 SCENARIO_PARAMS = (
     positive("end_time", "time", "simulated end time", example="3 s"),
     positive("output_interval", "time", "spacing of the output samples", default=1e-3),
+    Param(
+        "start",
+        "choice",
+        "the state at t = 0: `rest` (static, nothing flowing) or `steady` (the steady state of the inputs at 0+)",
+        default="rest",
+        choices=STARTS,
+        example="steady",
+    ),
 )
 
 
@@ -472,6 +505,10 @@ class Scenario:
     body_points: dict[str, BodyPoint] = field(default_factory=dict)
     lateral: list[Signal] = field(default_factory=list)  # a_y(t) (m/s^2), summed
     lateral_gain: np.ndarray | None = None  # generalised load per unit a_y (Mechanics.lateral_load)
+    start: str = "rest"  # one of STARTS: what the run starts from
+    #: (line, column) of the ``start`` key in the circuit file (of the scenario when the key is not
+    #: written), for the located error of a steady state that cannot be found; None: not from a file
+    start_mark: tuple[int | None, int | None] | None = None
 
     def lateral_acceleration(self, t: float, piece: float | None = None) -> float:
         """The lateral acceleration a_y at time t (m/s^2, positive to the left)."""
@@ -540,6 +577,19 @@ class Scenario:
 
     def source_flows(self, t: float, names: list[str], piece: float | None = None) -> np.ndarray:
         return np.array([self.flows[n](t, piece) if n in self.flows else 0.0 for n in names])
+
+    def start_inputs(self, n_dof: int, sources: list[str], corners: list[str]):
+        """The inputs just after t = 0, as the run's first integration segment sees them at its
+        start (each signal on the piece that begins at 0, so a pulse or a flow starting at 0 is on):
+        the generalised loads (N, N*m per degree of freedom), the flows of ``sources`` (m^3/s) and
+        the road input ``(z_r, z_r')`` of ``corners`` (m, m/s; None: a flat road)."""
+        pts = self.breakpoints()
+        piece = 0.5 * (pts[0] if pts else self.end_time)  # inside the first segment, as solve._Inputs
+        return (
+            self.load_input(0.0, n_dof, piece),
+            self.source_flows(0.0, sources, piece),
+            self.road_input(0.0, corners, piece),
+        )
 
 
 # -- reading scenario inputs from a circuit file ---------------------------------------------------

@@ -392,7 +392,9 @@ def integrate_scenario(system, scenario, options: SolverOptions | None = None, y
         raise SolveError(f"unknown linear solver {opts.linear_solver!r}; choose one of {', '.join(LINEAR_SOLVERS)}")
     kernel = rhs_backend(system, opts.backend)
     rhs = system.rhs if kernel is None else kernel.rhs
-    y = system.initial_state() if y0 is None else np.array(y0, dtype=float)
+    from .analysis import start_state  # the scenario's `start`: rest, or steady (a given y0 wins)
+
+    y = start_state(system, scenario, rhs) if y0 is None else np.array(y0, dtype=float)
     grid = _output_grid(scenario.end_time, scenario.output_interval)
     Y = np.full((len(grid), len(y)), np.nan)
     Y[0] = y
@@ -760,6 +762,8 @@ def simulate(system, scenario, options: SolverOptions | None = None, progress=No
     """Run ``scenario`` on ``system`` and return a :class:`hisnet.results.Result`.
 
     ``scenario`` is a :class:`hisnet.scenarios.Scenario` or the name of one in the circuit file.
+    The run starts where the scenario's ``start`` says (:func:`hisnet.analysis.start_state`), or
+    from the state ``y0`` when one is given.
     A failed or interrupted run still returns its results up to the time reached; check
     ``result.solver['status']`` (the command line turns it into an exit code).
     """
@@ -775,5 +779,7 @@ def simulate(system, scenario, options: SolverOptions | None = None, progress=No
         system = handling_system(system)
     t, Y, stats = integrate_scenario(system, scenario, options, y0=y0, progress=progress)
     result = Result.from_states(system, scenario, t, Y, stats, options)
+    if y0 is not None:
+        result.meta["scenario_settings"]["start"] = "y0"  # the caller's state, not the scenario's start
     warn_issues(result.event_issues, during_run=True)  # CavitationWarning & co. (the CLI prints them)
     return result

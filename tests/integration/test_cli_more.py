@@ -64,7 +64,7 @@ def test_saved_run_loads_back_with_units_and_metadata(run_dir):
     m = r.meta
     assert m["circuit"].endswith("halfcar.yaml") and len(m["circuit_sha256"]) == 64
     assert m["scenario"] == "roll_50kNm" and m["hisnet_version"] == hisnet.__version__
-    assert m["scenario_settings"] == {"end_time": 0.15, "output_interval": 0.001}
+    assert m["scenario_settings"] == {"end_time": 0.15, "output_interval": 0.001, "start": "rest"}
     assert m["solver_settings"]["method"] == "CVODE" and math.isinf(m["solver_settings"]["max_step"])
     assert m["overrides"] == {"nodes.acc1.precharge_pressure": "0.6 MPa"}
     assert m["node_types"]["acc1"] == "accumulator" and m["corners"] == ["left", "right"]
