@@ -740,8 +740,10 @@ def static_equilibrium(system, f_ext=None, road=None, fixed_dofs=None, fixed_val
 
 # -- steady state ---------------------------------------------------------------------------------
 #: largest scaled residual of a steady state: each rate over the largest change that a step of one
-#: typical size (:meth:`StateLayout.typical_array`) of any state makes to it, so 1e-10 leaves every
-#: state within about 1e-10 of its typical size of the root (round-off stays below 1e-13)
+#: typical size (:meth:`StateLayout.typical_array`) of any state makes to it, so every state lies
+#: within about 1e-10 of its typical size of the root (some 1e-4 Pa of a pressure). The floor is
+#: near 1e-12: the pressures recovered from the mass states carry their recovery's last Newton step
+#: (:data:`hisnet.assembly.NEWTON_PTOL`; some 1e-6 Pa), a circuit's mass constraint some eps*beta
 STEADY_TOL = 1e-10
 #: Newton iterations steady_state allows at each share of the source flows
 STEADY_MAX_ITER = 40
@@ -892,7 +894,7 @@ def steady_state(
                 if np.all(np.isfinite(rt)) and np.linalg.norm(rt) < norm:
                     break
                 lam *= 0.5
-            else:
+            else:  # no step lowers the residual: no root nearby
                 return y, False, S
             y, r, J = trial, rt, None
         info["residual"] = float(np.max(np.abs(r))) if len(r) else 0.0

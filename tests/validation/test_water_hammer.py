@@ -17,6 +17,11 @@ closed end (where the pipe lends half a segment) the line is a chain of 2N cells
 pressure at both ends, so mode n has ``omega_n = (2c/l) sin((2n-1)*pi/(4N))``, ``l = L/N``, and the
 fundamental's period is ``4L/c * x/sin(x)``, ``x = pi/(4N)``: an error falling as 1/N^2.
 
+The run starts in steady flow (``start: steady``, computed by :func:`hisnet.analysis.steady_state`):
+every segment carries q0 and the pressure falls along the line by Poiseuille's laminar drop
+``8*pi*mu*L*q0/A^2``, which the tests check against that closed form and against the state built
+by hand here (:func:`steady_state`).
+
 Friction is laminar, ``R/I = 8*pi*mu/(rho*A)`` per unit length for every segment, so every mode
 decays as ``exp(-alpha*t)``, ``alpha = 4*pi*mu/(rho*A)``; the half-period means are compared with the
 surge decayed by that factor (1-3 % here). The period is measured at the closed end from the
@@ -37,7 +42,7 @@ import pytest
 from scipy import optimize, signal
 
 import hisnet
-from hisnet.analysis import jacobian
+from hisnet.analysis import jacobian, start_state
 from hisnet.assembly import pipe_wave_speed
 from hisnet.fluid import wave_speed
 
@@ -119,7 +124,8 @@ def line_of(circuit) -> Line:
 
 
 def steady_state(system, line: Line, segments: int) -> np.ndarray:
-    """Every segment carries q0; the pressure falls linearly by the laminar drop R*l*q0 per segment."""
+    """The closed form of the steady start, built by hand: every segment carries q0; the pressure
+    falls linearly by the laminar drop R*l*q0 per segment."""
     y = system.initial_state()
     r_seg = line.resistance * (line.length / segments)
     for k in range(segments):
@@ -133,13 +139,20 @@ def steady_state(system, line: Line, segments: int) -> np.ndarray:
 
 @functools.cache
 def run(segments: int, variant: str = "steel"):
+    """The closure from the file's steady start; with the closed-form end pressure before it."""
     circuit = load(segments, variant)
     system = hisnet.assemble(circuit)
     line = line_of(circuit)
-    y0 = steady_state(system, line, segments)
-    result = hisnet.simulate(system, "closure", OPTIONS, y0=y0)
+    result = hisnet.simulate(system, "closure", OPTIONS)
     assert result.success, result.solver["message"]
-    return result, line, system.node_pressure(y0, "end")
+    return result, line, system.node_pressure(steady_state(system, line, segments), "end")
+
+
+def steady_start(segments: int, friction: str = "steady"):
+    """The system, the line and the state the closure starts from (the file's `start: steady`)."""
+    circuit = hisnet.load(CIRCUIT, overrides={"edges.line.segments": segments, "edges.line.friction": friction})
+    system = hisnet.assemble(circuit)
+    return system, line_of(circuit), start_state(system, circuit.scenario("closure"))
 
 
 def fundamental_period(t: np.ndarray, p: np.ndarray, guess: float) -> float:
@@ -210,9 +223,58 @@ def test_case_is_a_fast_closure_of_a_low_friction_line():
     assert line.p_res - line.joukowsky > 0.25 * line.p_res  # the trough stays far from cavitation
 
 
+# -- the steady start -----------------------------------------------------------------------------
+@pytest.mark.parametrize("friction", ["steady", "unsteady"])
+@pytest.mark.parametrize("segments", [8, 64])
+def test_steady_start_carries_q0_at_poiseuilles_drop(segments, friction):
+    """`start: steady`: every segment carries q0 (to 1e-9), and the pressure falls from the reservoir
+    to the closed end by Poiseuille's 8*pi*mu*L*q0/A^2 (to 1e-6). The pipe's momentum equation takes
+    the drop as rho_ref*(h(p_a) - h(p_b)) (hisnet.components.pipes), which is the pressure drop times
+    rho(p)/rho_ref: lower by P/(2*beta) = 5.7e-7 of it here, to 1e-8. With unsteady friction the
+    friction states are zero (they are driven by the flow's acceleration, zero in steady flow), so
+    the drop is Poiseuille's too."""
+    system, line, y = steady_start(segments, friction)
+    q = np.array([y[system.index(f"edge.line[{k}].q")] for k in range(segments)])
+    np.testing.assert_allclose(q, line.q0, rtol=1e-9)
+    drop = line.p_res - system.node_pressure(y, "end")
+    poiseuille = 8.0 * math.pi * line.viscosity * line.length * line.q0 / line.area**2
+    beta = system.circuit.fluid.bulk_modulus
+    print(
+        f"N={segments} {friction}: drop {drop:.6f} Pa, Poiseuille {poiseuille:.6f} Pa, ratio - 1 = {drop / poiseuille - 1:.3e}"
+    )
+    assert abs(drop / poiseuille - 1.0) < 1e-6
+    assert abs(drop / poiseuille - 1.0 + poiseuille / (2.0 * beta)) < 1e-8
+    friction_states = [i for i, kind in enumerate(system.layout.kinds) if kind == "friction"]
+    assert len(friction_states) == (5 * segments if friction == "unsteady" else 0)
+    if friction_states:
+        assert np.max(np.abs(y[friction_states])) < 1e-15 * line.q0
+    # what left through the reservoir and the flow source is counted from the start: none yet
+    assert np.all(y[system.bnd] == 0.0)
+
+
+@pytest.mark.parametrize("segments", [8, 64])
+def test_steady_start_is_the_hand_made_state(segments):
+    """The format's steady start and the state built by hand (:func:`steady_state`) agree: the
+    flows to round-off, the pressures to 1e-9 of the reservoir's. (The hand-made line drops its
+    pressure by R*l*q0 a segment, the model by that times rho(p)/rho_ref: 1.4 mPa apart at the
+    closed end, where the drop is 2.5 kPa.)"""
+    system, line, y = steady_start(segments)
+    hand = steady_state(system, line, segments)
+    flows = [system.index(f"edge.line[{k}].q") for k in range(segments)]
+    np.testing.assert_allclose(y[flows], hand[flows], rtol=1e-14)
+    p, p_hand = system.pressures(y), system.pressures(hand)
+    print(f"N={segments}: largest pressure difference {np.max(np.abs(p - p_hand)) * 1e3:.3f} mPa")
+    np.testing.assert_allclose(p, p_hand, rtol=1e-9)
+    others = np.ones(len(y), dtype=bool)
+    others[system.pp] = False
+    others[flows] = False
+    np.testing.assert_array_equal(y[others], hand[others])  # the mechanics at rest, nothing left
+
+
 @pytest.mark.parametrize("segments", [8, 64])
 def test_initial_state_is_steady(segments):
-    """The hand-made steady state is an equilibrium of the model: nothing moves before t_c."""
+    """The steady start is an equilibrium of the model and the closed-form state: nothing moves
+    before t_c."""
     result, line, p_end0 = run(segments)
     before = result.time < line.t_close
     assert before.sum() > 10

@@ -20,6 +20,9 @@
 #   well below the 2 MPa reservoir pressure (the pressure never falls near zero);
 # * L = 10 m and c = 1422 m/s give 4L/c = 28.1 ms; the valve closes at t_c = 1 ms, and four periods
 #   follow (the period is measured from the spectrum of the closed-end pressure).
+# * `start: steady`: the run starts in the steady flow of the inputs at t = 0+ (every segment
+#   carrying q0, the pressure falling by Poiseuille's drop), which the format computes; the test
+#   checks it against that closed form.
 # The test sets `segments` per case (an override of edges.line.segments).
 name: water_hammer
 description: Reservoir - pipe - instantly closing valve (flow source); Joukowsky surge and 4L/c period.
@@ -68,5 +71,6 @@ scenarios:
   closure:
     end_time: 115 ms               # t_c plus four periods 4L/c (28.1 ms each)
     output_interval: 0.01 ms
+    start: steady                  # the line draws q0 in steady flow from t = 0
     flows:
       end: {flow: -1.5 l/min, stop: 1 ms}
