@@ -900,6 +900,7 @@ def _check_compare(args):
     cannot give is noted in their rows instead)."""
     from . import assemble, load
     from . import frequency as fq
+    from .analysis import start_state
     from .solve import SolverOptions
 
     if args.frequencies is not None and args.frf is None:
@@ -938,6 +939,7 @@ def _check_compare(args):
                         f"{path}: --skip {skip:g} s: the ride scenario {args.ride} ends at {scenario.end_time:g} s"
                     )
             _check_budget(system, scenario, opts)
+            start_state(system, scenario)  # a steady start without a steady state: refused before any run
         if frf is not None:
             inputs = fq.inputs(system)
             known_inputs = known_inputs or list(inputs)

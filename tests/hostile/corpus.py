@@ -296,6 +296,33 @@ def _out_holding_folder(name: str) -> Callable[[Path], str]:
     return make
 
 
+def _fed(flow: str = "0.1 l/s") -> Callable[[Path], str]:
+    """A writer of the small circuit with a flow source `feed` joined to its junction and the
+    roll scenario starting steady under that source's flow: no reservoir holds the circuit, so
+    any flow but zero leaves it without a steady state."""
+
+    def write(folder: Path) -> str:
+        text = SMALL.read_text()
+        for old, new in (
+            (
+                "  mid: {type: junction, volume: 2 ml}\n",
+                "  mid: {type: junction, volume: 2 ml}\n  feed: {type: flow_source, volume: 1 ml}\n",
+            ),
+            ("edges:\n", "edges:\n  o3: {type: orifice, from: feed, to: mid, diameter: 1 mm}\n"),
+            (
+                "    output_interval: 1 ms\n",
+                f"    output_interval: 1 ms\n    start: steady\n    flows: {{feed: {{flow: {flow}}}}}\n",
+            ),
+        ):
+            assert old in text, old
+            text = text.replace(old, new, 1)
+        path = folder / "fed.yaml"
+        path.write_text(text)
+        return str(path)
+
+    return write
+
+
 _TRACE = "time [s],body.roll [rad]\n"
 _DEEP = "[" * 100_000 + "]" * 100_000
 
@@ -831,6 +858,25 @@ CASES: list[Case] = [
     Case(
         "compare: ok with --ride", "compare", "ok", _compare_bare("--ride", "roll", "--skip", "0.01", "--no-stiffness")
     ),
+    # -- start: a steady start that has no steady state, refused at its key before any run ---
+    Case(
+        "start: run, a source into a circuit without reservoir",
+        "start",
+        "error",
+        lambda d: ["run", _fed()(d), "-s", "roll"],
+        "grows without bound",
+    ),
+    Case("start: check finds it", "start", "error", lambda d: ["check", _fed()(d)], "fed.yaml:"),
+    Case("start: compare refuses it", "start", "error", lambda d: ["compare", _fed()(d), "-s", "roll"], "start: rest"),
+    Case("start: analyze refuses it", "start", "error", lambda d: ["analyze", _fed()(d), "-s", "roll"], "start"),
+    Case("start: --set start=moving", "start", "error", _run("--set", "scenarios.roll.start=moving"), "steady"),
+    Case(
+        "start: a zero source flow is steady",
+        "start",
+        "ok",
+        lambda d: ["run", _fed("0 l/s")(d), "-s", "roll", "--quiet"],
+    ),
+    Case("start: --set start=steady", "start", "ok", _run("--set", "scenarios.roll.start=steady")),
     # -- correct runs ------------------------------------------------------------------------
     Case("ok: check", "ok", "ok", lambda d: ["check", str(SMALL)]),
     Case("ok: run with --out", "ok", "ok", _run(out=lambda d: str(d / "out"))),

@@ -7,8 +7,9 @@ Each ``*.yaml`` here is a small valid circuit with one mistake, headed by commen
     # message: <text the message contains>
     # hint: <text the hint contains>
 
-The file is loaded and, if that passes, assembled; the expected issue must be among the errors
-raised (or, for a warning, among the system's warnings). Every issue reported, expected or not,
+The file is loaded and, if that passes, assembled, and each scenario's start state found (a
+``start: steady`` that has none is an error at its ``start`` key); the expected issue must be among
+the errors raised (or, for a warning, among the system's warnings). Every issue reported, expected or not,
 must name file, line, column and path, and say what was expected, what was found and what to do.
 """
 
@@ -20,6 +21,7 @@ from pathlib import Path
 import pytest
 
 import hisnet
+from hisnet.analysis import start_state
 from hisnet.errors import CircuitError, Issue
 
 HERE = Path(__file__).resolve().parent
@@ -28,9 +30,11 @@ EXPECT = re.compile(r"^# expect: (\w+)\[(\w+)\] (\S+)(?: at (\d+):(\d+))?$", re.
 
 
 def report(path: Path) -> tuple[list[Issue], list[Issue]]:
-    """(errors, warnings) of loading and assembling ``path``."""
+    """(errors, warnings) of loading and assembling ``path`` and of its scenarios' start states."""
     try:
         system = hisnet.assemble(hisnet.load(path))
+        for scenario in system.circuit.scenarios.values():
+            start_state(system, scenario)
     except CircuitError as exc:
         return exc.issues, []
     return [], system.warning_issues

@@ -143,6 +143,41 @@ def test_generalised_loads_put_each_kind_on_its_degree_of_freedom():
     assert not sc.generalised_loads(0.11, 7).any()  # the pulse has ended
 
 
+def test_start_inputs_are_what_the_first_segment_sees_at_t_0():
+    """The inputs a steady start holds: a pulse and a flow that begin at 0 are on, a pulse that
+    begins later is off, and a ramp starting at 0 is at the foot of its rise, at rest."""
+    sc = Scenario(
+        "from_zero",
+        end_time=1.0,
+        loads=[Load("roll_moment", 2e3, 0.0, 0.5), Load("bounce_force", 1e3, 0.2, 0.1)],
+        flows={"feed": FlowHistory(1e-5, start=0.0, stop=0.3)},
+        road={"front_left": [RoadProfile("ramp", 0.03, 0.0, 0.2)]},
+    )
+    f, q, (z, zd) = sc.start_inputs(7, ["feed", "other"], CORNERS)
+    assert f[:3] == pytest.approx([0.0, 2e3, 0.0])
+    assert q == pytest.approx([1e-5, 0.0])
+    assert z == pytest.approx(np.zeros(4), abs=1e-15) and zd == pytest.approx(np.zeros(4), abs=1e-15)
+    assert Scenario("flat", end_time=1.0).start_inputs(7, [], CORNERS)[2] is None
+
+
+def test_start_is_rest_by_default_and_steady_is_read_with_its_line():
+    c = hisnet.loads(MECHANICS, file="mech.yaml")
+    assert c.scenario("lift").start == "rest"
+    text = MECHANICS.replace("    output_interval: 5 ms\n", "    output_interval: 5 ms\n    start: steady\n")
+    sc = hisnet.loads(text, file="mech.yaml").scenario("lift")
+    line = line_of(text, "start: steady")
+    assert sc.start == "steady" and sc.start_mark == (line, 12)
+
+
+def test_an_unknown_start_names_the_two_starts():
+    text = MECHANICS.replace("    output_interval: 5 ms\n", "    output_interval: 5 ms\n    start: moving\n")
+    with pytest.raises(SchemaError) as info:
+        hisnet.loads(text, file="mech.yaml")
+    issue = next(i for i in info.value.issues if i.path == "scenarios.lift.start")
+    assert issue.line == line_of(text, "start: moving")
+    assert "rest" in issue.format() and "steady" in issue.format()
+
+
 # -- loader ----------------------------------------------------------------------------------------
 def test_loader_reads_road_profiles_in_si():
     c = hisnet.loads(MECHANICS)

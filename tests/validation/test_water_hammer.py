@@ -240,7 +240,8 @@ def test_steady_start_carries_q0_at_poiseuilles_drop(segments, friction):
     poiseuille = 8.0 * math.pi * line.viscosity * line.length * line.q0 / line.area**2
     beta = system.circuit.fluid.bulk_modulus
     print(
-        f"N={segments} {friction}: drop {drop:.6f} Pa, Poiseuille {poiseuille:.6f} Pa, ratio - 1 = {drop / poiseuille - 1:.3e}"
+        f"N={segments} {friction}: drop {drop:.6f} Pa, Poiseuille {poiseuille:.6f} Pa, "
+        f"ratio - 1 = {drop / poiseuille - 1:.3e}"
     )
     assert abs(drop / poiseuille - 1.0) < 1e-6
     assert abs(drop / poiseuille - 1.0 + poiseuille / (2.0 * beta)) < 1e-8
