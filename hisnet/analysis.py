@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import HisnetError, Issue, PhysicalError
+from .errors import HisnetError, Issue, PhysicalError, SchemaError
 
 
 @dataclass
@@ -788,8 +788,8 @@ def steady_state(
 
     A fluid circuit that no reservoir holds (closed, or fed by flow sources alone) keeps the fluid
     mass of :meth:`System.initial_state`: its node equations sum to the rate of that mass, so they
-    are singular, and one of them (its first node's) gives way to the mass constraint, as in
-    :func:`static_equilibrium`. Such a circuit has no steady state when its source flows do not sum
+    are singular, and one of them (its first node's) gives way to the mass constraint (the mass
+    :func:`static_equilibrium` holds too). Such a circuit has no steady state when its source flows do not sum
     to zero (its mass grows without bound): :class:`SteadyStateError`.
 
     Newton's method on all other states from :func:`static_equilibrium` under the same loads and
@@ -829,7 +829,7 @@ def steady_state(
     for c in sealed:
         mine = [j for j, node in enumerate(system.source_nodes) if ids[node] == c]
         inflow = float(np.sum(q[mine])) if mine else 0.0
-        if inflow != 0.0 and abs(inflow) > 1e-12 * float(np.sum(np.abs(q[mine]))):
+        if abs(inflow) > 1e-12 * float(np.sum(np.abs(q[mine]))):  # more than the round-off of their sum
             raise SteadyStateError(
                 f"no steady state: the flow sources feed {inflow * 6e4:+.6g} l/min into the fluid circuit of "
                 f"{_members(system, c)}, which no reservoir holds, so its fluid mass grows without bound",
@@ -904,24 +904,26 @@ def steady_state(
         y_start, _ = static_equilibrium(system, f, road_in[0] if road_in is not None else None)
     except AnalysisError:
         y_start = rest
+    share = 1.0
     with np.errstate(all="ignore"):
-        y, ok, S = newton(y_start.copy(), 1.0)
+        y, ok, S = newton(y_start.copy(), share)
         if not ok and np.any(q):
             y = y_start.copy()
             for share in CONTINUATION_SHARES:
                 y, ok, S = newton(y, share, S)
                 if not ok:
                     break
+        r = np.abs(S * raw(y, share))
     if not ok:
-        r = np.abs(S * raw(y, 1.0))
-        k = int(np.nanargmax(np.where(np.isfinite(r), r, np.inf)))
+        k = int(np.argmax(np.where(np.isfinite(r), r, np.inf)))
         where = free[keep[k]] if k < len(keep) else None
         what = f"the rate of {system.layout.names[where]}" if where is not None else "a closed circuit's mass"
+        at = "" if share == 1.0 else f", at {100 * share:g} % of the source flows"
         raise SteadyStateError(
             f"no steady state found: Newton's method stopped after {info['iterations']} iterations with a scaled "
             f"residual of {info['residual']:.3g} (tolerance {tol:g})",
             expected="a state at which every rate is zero under the inputs at t = 0+",
-            found=f"the largest residual in {what}",
+            found=f"the largest residual, {r[k]:.3g}, in {what}{at}",
             hint="check that the inputs at t = 0 can be held steadily (a flow the circuit can pass), "
             "or write `start: rest`",
         )
@@ -949,13 +951,14 @@ def start_state(system, scenario, rhs=None) -> np.ndarray:
     start = getattr(scenario, "start", "rest")
     if start == "rest":
         return system.initial_state()
-    if start != "steady":
-        raise PhysicalError(
+    if start != "steady":  # a Scenario made in Python (the loader refuses it in a file)
+        raise SchemaError(
             [
                 _start_issue(
                     system,
                     scenario,
                     f"unknown start {start!r}",
+                    kind="schema",
                     expected="`rest` or `steady`",
                     found=repr(start),
                     hint="write `start: rest` or `start: steady`",
@@ -973,13 +976,13 @@ def start_state(system, scenario, rhs=None) -> np.ndarray:
         ) from None
 
 
-def _start_issue(system, scenario, message: str, **kw) -> Issue:
+def _start_issue(system, scenario, message: str, kind: str = "physics", **kw) -> Issue:
     """An error at the ``start`` key of ``scenario`` (its line when it came from the circuit file)."""
     c = system.circuit
-    line, col = scenario.start_mark or (None, None)
+    line, col = getattr(scenario, "start_mark", None) or (None, None)
     src = c.source_lines[line - 1] if line and line <= len(c.source_lines) else None
     return Issue(
-        "physics",
+        kind,
         f"scenarios.{scenario.name}.start",
         message,
         file=c.file,

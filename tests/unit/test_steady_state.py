@@ -138,6 +138,28 @@ def test_a_car_held_by_a_constant_moment_stays_where_it_starts():
     assert result.meta["scenario_settings"]["start"] == "steady"
 
 
+def test_a_car_cornering_steadily_from_t_0_starts_at_the_handling_steady_state():
+    """The full car at a constant 0.5 g from t = 0, started steady: the run (a handling run, with
+    the rolled body's weight moment) starts at the roll of hisnet.handling.steady_state and holds it."""
+    from hisnet import handling
+
+    circuit = hisnet.load(
+        CIRCUITS / "fullcar.yaml",
+        overrides={
+            "scenarios.handling_steady_05g.start": "steady",
+            "scenarios.handling_steady_05g.end_time": "0.3 s",
+            "scenarios.handling_steady_05g.lateral_acceleration": {"shape": "step", "value": "0.5 g_n"},
+        },
+    )
+    system = hisnet.assemble(circuit)
+    result = hisnet.simulate(system, "handling_steady_05g")
+    assert result.success, result.solver["message"]
+    roll = result["body.roll"]
+    expected = handling.steady_state(system, 0.5 * 9.80665)["roll"]
+    assert roll[0] == pytest.approx(expected, rel=1e-9)
+    assert np.max(np.abs(roll - roll[0])) < 1e-6 * abs(roll[0])
+
+
 def test_balanced_sources_drive_their_flow_through_the_pipe_at_poiseuilles_drop():
     """Two flow sources, one in and one out, on a circuit without a reservoir: in the steady start
     the pipe between them carries the sources' flow in every segment, its pressure falls by
