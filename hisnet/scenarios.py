@@ -70,9 +70,11 @@ flow before a valve closes, the classic water-hammer case::
       flows:
         end: {flow: -1.5 l/min, stop: 1 ms}
 
-A flow source that feeds a circuit without a reservoir has no steady state (its mass grows without
-bound); that, a Newton's method that does not converge, or a steady state below zero absolute
-pressure is an error at the ``start`` key, before the run. A ``y0`` given to
+The inputs are held at their values at 0+ (a road's rate too, through the tyre's damping), so an
+input that changes from 0 (a sine, a chirp) leaves the steady state at once. A flow source that
+feeds a circuit without a reservoir has no steady state (its mass grows without bound); that, a
+Newton iteration that does not converge and a steady state below zero absolute pressure are errors
+at the ``start`` key, before the run. A ``y0`` given to
 :func:`hisnet.solve.simulate` replaces the start. Every command that runs a scenario (``run``,
 ``analyze``, ``compare``, ``sweep``, ``layouts``, ``handling``'s manoeuvres) starts it so, and ``check``
 finds its steady state; ``frf`` and ``modes`` read no scenario (they linearise at the static
