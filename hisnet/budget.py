@@ -14,6 +14,16 @@ message carries the estimate it is based on, and names the circuit key behind it
   fastest undamped mechanical mode (:func:`hisnet.solve.cycle_step`), so a run takes at least
   ``end_time / h_max`` steps. Warned above ``WARN_STEPS``, refused above ``MAX_STEPS`` (at a
   real step cost of 10 to 100 us that is 8 minutes to 1.4 hours; the shipped transients take 1e3 to 1e4).
+* Hydraulic time scale: ``1/|dr_i/dy_i|`` of the stiffest node at the initial state, where ``y_i``
+  is the node's mass state and ``r_i`` its rate (:func:`hydraulic_time_scale`): the time in which
+  the node's flow paths would empty its compliance. It falls with the fluid's bulk modulus: 8.6e-6 s
+  on the shipped half car without air (1.4 GPa), 1.2e-7 s at 1e12 Pa, 1.5e-8 s at 1e13 Pa, 1.5e-9 s
+  at 1e14 Pa, 1.5e-10 s at 1e15 Pa (0.2 % of entrained air keeps it at 1.1e-6 s at any of these:
+  the air is the compliance). Measured on the air-free half car's ``roll_50kNm`` to 0.3 s: 55,000
+  steps at 1e12 Pa, 96,000 (14 s) at 1e13 Pa, and at 1e14 Pa 336,000 steps in 120 s reached only
+  0.185 s, the Newton iteration failing step after step around the pulse. So a run is warned of
+  below ``HYDRAULIC_WARN`` and refused below ``HYDRAULIC_REFUSE``, naming the node, the time scale and
+  what to change.
 * Time scale: the fastest mechanical time scale ``1/omega_max`` (the generalized eigenvalues of the
   mass and stiffness matrices; for one corner ``sqrt(m/k)``) is warned of when it lies more than
   ``SCALE_RATIO`` times below the output interval (a degenerate mass or stiffness), and the spread
@@ -36,6 +46,9 @@ SCALE_RATIO = 1e3
 STIFFNESS_RATIO = 1e10
 #: more states than this are warned of (the full car with its shipped pipes has a few hundred)
 MANY_STATES = 20_000
+#: a node's hydraulic time scale (s) below which a run is refused, and below which it is warned of
+HYDRAULIC_REFUSE = 5e-9
+HYDRAULIC_WARN = 5e-8
 
 
 @dataclass
@@ -156,6 +169,7 @@ def estimate(system, scenario, options, memory: float | None = None) -> Budget:
                 hint="check the masses and stiffnesses and their units (kg not ug, kN/m not GN/m)",
             )
         )
+    _hydraulic(b, system, scenario)
     positive = omega2[omega2 > 1e-14 * omega2.max(initial=0.0)]  # below: a mechanism (rounding), not a stiffness
     if len(positive) and positive.max() / positive.min() > STIFFNESS_RATIO:
         key, detail = _fastest_corner(circuit, mech)
@@ -172,6 +186,69 @@ def estimate(system, scenario, options, memory: float | None = None) -> Budget:
             )
         )
     return b
+
+
+def hydraulic_time_scale(system, y=None) -> tuple[float, str | None]:
+    """The stiffest node's own time scale ``1/|dr_i/dy_i|`` at state ``y`` (default: the initial
+    state), in s, and the node's name (inf and None without fluid nodes).
+
+    ``dr_i/dy_i`` is the diagonal of the Jacobian over the nodes' mass states, by central
+    differences of a millionth of each state's typical size, with the columns that share no row
+    stepped together (:func:`hisnet.assembly.colour_columns`): a few right-hand sides, where the
+    eigenvalues would cost a dense decomposition (10-20 ms on the half and full car). On the half
+    car its inverse is within 1.7x of the largest eigenvalue's magnitude at each bulk modulus from
+    1.4 GPa to 1e15 Pa."""
+    from .assembly import colour_columns
+
+    if not system.n_p:
+        return float("inf"), None
+    y0 = system.initial_state() if y is None else np.asarray(y, dtype=float)
+    f = np.zeros(system.mech.n)
+    q = np.zeros(len(system.source_names))
+    pp = np.arange(system.pp.start, system.pp.stop)
+    pattern = system.jac_sparsity().tocsc()[:, pp]
+    h = 1e-6 * np.asarray(system.layout.typical_array(), dtype=float)[pp]
+    diag = np.zeros(len(pp))
+    for group in colour_columns(pattern):
+        cols = pp[group]
+        yp, ym = y0.copy(), y0.copy()
+        yp[cols] += h[group]
+        ym[cols] -= h[group]
+        with np.errstate(all="ignore"):
+            diag[group] = (system.rhs(0.0, yp, f, q)[cols] - system.rhs(0.0, ym, f, q)[cols]) / (2.0 * h[group])
+    rate = np.where(np.isfinite(diag), np.abs(diag), 0.0)
+    k = int(np.argmax(rate))
+    return (1.0 / rate[k] if rate[k] > 0 else float("inf")), system.node_names[k]
+
+
+def _hydraulic(b: Budget, system, scenario) -> None:
+    """The hydraulic time scale's warning or refusal (see the module docstring)."""
+    tau, node = hydraulic_time_scale(system)
+    if tau >= HYDRAULIC_WARN:
+        return
+    fl = system.fluid
+    beta = float(np.asarray(fl.beta(np.array([system.p_static])))[0])
+    refuse = tau < HYDRAULIC_REFUSE
+    limit = HYDRAULIC_REFUSE if refuse else HYDRAULIC_WARN
+    what = (
+        "CVODE cannot follow a circuit this stiff (the air-free half car at 1e14 Pa, 1.5e-9 s, took 336,000 "
+        "steps for 0.185 s)"
+        if refuse
+        else "the run will be slow (the air-free half car at 1e13 Pa, 1.5e-8 s, took 96,000 steps for 0.3 s)"
+    )
+    issue = _at(
+        system.circuit,
+        "fluid.bulk_modulus",
+        f"the stiffest hydraulic time scale is {tau:.3g} s (node {node}; the fluid's bulk modulus at the "
+        f"static pressure is {beta:.3g} Pa): {what}",
+        "error" if refuse else "warning",
+        expected=f"hydraulic time scales above {limit:g} s",
+        found=f"{tau:.3g} s at node {node}",
+        hint="a bulk modulus nearer a real oil's (1-2 GPa; up to 1e13 Pa runs), or entrained air "
+        "(fluid.air_fraction), which is the compliance of a near-rigid liquid; for the rigid-fluid limit "
+        "itself, `hisnet modes` gives the vehicle's modes with their quasi-static (rigid-fluid) flags",
+    )
+    (b.errors if refuse else b.warnings).append(issue)
 
 
 def _eigenvalues(mech) -> np.ndarray:
