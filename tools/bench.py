@@ -63,6 +63,14 @@ from hisnet.solve import SolverOptions, band_order, half_bandwidths, integrate_s
 CASES = {
     "halfcar roll_50kNm": ("circuits/halfcar.yaml", "roll_50kNm"),
     "fullcar roll_100kNm": ("circuits/fullcar.yaml", "roll_100kNm"),
+    "halfcar roll_50kNm air-free": ("circuits/halfcar.yaml", "roll_50kNm"),
+    "fullcar roll_100kNm air-free": ("circuits/fullcar.yaml", "roll_100kNm"),
+}
+#: overrides of a case: the air-free cars (``air_fraction: 0``, the format's default when the key is
+#: left out) run the default and the tight tolerance against the reference, without the slow variants
+CASE_OVERRIDES = {
+    "halfcar roll_50kNm air-free": {"fluid.air_fraction": 0},
+    "fullcar roll_100kNm air-free": {"fluid.air_fraction": 0},
 }
 #: the circuit sizes of --scaling: each circuit's roll pulse
 SIZE_CASES = {
@@ -224,15 +232,22 @@ def errors(fig: dict, ref: dict) -> dict[str, float]:
 
 
 def bench_case(name, circuit_path, scenario_name, args):
-    circuit = hisnet.load(ROOT / circuit_path)
+    overrides = CASE_OVERRIDES.get(name)
+    circuit = hisnet.load(ROOT / circuit_path, overrides=overrides)
     system = hisnet.assemble(circuit)
     scenario = circuit.scenario(scenario_name)
     if args.end_time:
         scenario.end_time = args.end_time
     print(f"== {name}: {system.n_states} states", flush=True)
-    ref_opts = SolverOptions(method="Radau", rtol=args.reference_rtol, atol_scale=args.reference_rtol / 10)
+    if overrides:  # Radau at 1e-8 had not finished the air-free half car in 4 minutes
+        ref_opts = SolverOptions(rtol=args.reference_rtol, atol_scale=args.reference_rtol / 10, steps_per_cycle=200)
+        ref_label = "CVODE, 200 steps per period, numba rhs"
+    else:
+        ref_opts = SolverOptions(method="Radau", rtol=args.reference_rtol, atol_scale=args.reference_rtol / 10)
+        ref_label = "Radau, numba rhs"
     ref = run_hisnet(system, scenario, ref_opts)
-    print(f"   reference (Radau, rtol {args.reference_rtol:g}): {ref['steps']} steps, {ref['wall']:.2f} s", flush=True)
+    ref["label"] = ref_label
+    print(f"   reference ({ref_label}, rtol {args.reference_rtol:g}): {ref['steps']} steps, {ref['wall']:.2f} s", flush=True)
     rows = []
     tight = SolverOptions(rtol=args.tight_rtol, atol_scale=args.tight_rtol)
     variants = [
@@ -250,6 +265,8 @@ def bench_case(name, circuit_path, scenario_name, args):
     ]
     if args.quick:
         variants = variants[:1]
+    elif overrides:
+        variants = variants[:2]
     elif name not in args.bdf_cases.split(","):
         variants = variants[:-1]
     for label, opts, repeats in variants:
@@ -265,7 +282,7 @@ def bench_case(name, circuit_path, scenario_name, args):
         row["errors"] = errors(row["figures"], ref["figures"])
         rows.append(row)
         print(f"   {label}: {row['wall']:.3f} s, {row['steps']} steps, {row['calls']} rhs", flush=True)
-    if not args.quick and not args.no_baseline:
+    if not args.quick and not args.no_baseline and not overrides:
         base = run_baseline(system, scenario, args.baseline_limit)
         base["label"] = "baseline: solve_ivp BDF, dense FD Jacobian"
         if "figures" in base:
@@ -676,7 +693,7 @@ def write_markdown(results, scaling, path: Path, command: str, reference_rtol: f
             "",
             f"Start-up in a fresh process: import, load and assembly {res['startup_s']['assemble']:.2f} s; the "
             f"compiled kernel loaded from numba's cache and called once {res['startup_s']['kernel']:.2f} s. Tight "
-            f"reference (Radau, numba rhs): {res['reference']['steps']} steps, {res['reference']['wall']:.1f} s.",
+            f"reference ({res['reference'].get('label', 'Radau, numba rhs')}): {res['reference']['steps']} steps, {res['reference']['wall']:.1f} s.",
             "",
             "| variant | runs | wall (s) | vs baseline | steps | rhs calls (all) | solver nfev | Jacobians | LU | "
             "heap (MiB) | max error: roll / wheel / pressures |",
