@@ -19,7 +19,7 @@ and reports right-hand-side and Jacobian evaluations, LU factorisations (scipy's
 count is not exposed by scikit-sundae), steps, wall time, peak Python heap (tracemalloc, a separate
 run; SUNDIALS' own C arrays are not traced), the ratio to the baseline, and the accuracy of each
 variant's first-peak roll, wheel displacement and chamber pressures against a tight-tolerance
-reference of the same physics (Radau, rtol 1e-8).
+reference of the same physics (CVODE at rtol 1e-8 and 200 steps per period).
 
 Two studies write their own sections of docs/benchmarks.md and leave the rest of it as it is (the
 full run keeps their sections too):
@@ -239,15 +239,15 @@ def bench_case(name, circuit_path, scenario_name, args):
     if args.end_time:
         scenario.end_time = args.end_time
     print(f"== {name}: {system.n_states} states", flush=True)
-    if overrides:  # Radau at 1e-8 had not finished the air-free half car in 4 minutes
-        ref_opts = SolverOptions(rtol=args.reference_rtol, atol_scale=args.reference_rtol / 10, steps_per_cycle=200)
-        ref_label = "CVODE, 200 steps per period, numba rhs"
-    else:
-        ref_opts = SolverOptions(method="Radau", rtol=args.reference_rtol, atol_scale=args.reference_rtol / 10)
-        ref_label = "Radau, numba rhs"
+    # CVODE held to 200 steps per period: Radau at rtol 1e-8 had not finished the half car's roll in
+    # 6 minutes on mass states (it took 9.7 s on pressure states); the CVODE reference agrees with
+    # Radau at rtol 1e-6 to 3e-5 in the fitted roll stiffness (tests/unit/test_cvode.py)
+    ref_opts = SolverOptions(rtol=args.reference_rtol, atol_scale=args.reference_rtol / 10, steps_per_cycle=200)
+    ref_label = "CVODE, 200 steps per period, numba rhs"
     ref = run_hisnet(system, scenario, ref_opts)
     ref["label"] = ref_label
-    print(f"   reference ({ref_label}, rtol {args.reference_rtol:g}): {ref['steps']} steps, {ref['wall']:.2f} s", flush=True)
+    tag = f"{ref_label}, rtol {args.reference_rtol:g}"
+    print(f"   reference ({tag}): {ref['steps']} steps, {ref['wall']:.2f} s", flush=True)
     rows = []
     tight = SolverOptions(rtol=args.tight_rtol, atol_scale=args.tight_rtol)
     variants = [
@@ -693,7 +693,8 @@ def write_markdown(results, scaling, path: Path, command: str, reference_rtol: f
             "",
             f"Start-up in a fresh process: import, load and assembly {res['startup_s']['assemble']:.2f} s; the "
             f"compiled kernel loaded from numba's cache and called once {res['startup_s']['kernel']:.2f} s. Tight "
-            f"reference ({res['reference'].get('label', 'Radau, numba rhs')}): {res['reference']['steps']} steps, {res['reference']['wall']:.1f} s.",
+            f"reference ({res['reference'].get('label', 'Radau, numba rhs')}): "
+            f"{res['reference']['steps']} steps, {res['reference']['wall']:.1f} s.",
             "",
             "| variant | runs | wall (s) | vs baseline | steps | rhs calls (all) | solver nfev | Jacobians | LU | "
             "heap (MiB) | max error: roll / wheel / pressures |",
