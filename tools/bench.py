@@ -2,6 +2,7 @@
 
     python tools/bench.py                      # full run: about 15 minutes (the baseline is slow)
     python tools/bench.py --quick              # smoke run: short end time, no baseline, 1 repeat
+    python tools/bench.py --defaults-only      # the default and the tight rows only (about 10 minutes)
 
 For each case (circuit, scenario) it times, as the median of ``--repeats`` runs after a warm-up:
 
@@ -265,7 +266,7 @@ def bench_case(name, circuit_path, scenario_name, args):
     ]
     if args.quick:
         variants = variants[:1]
-    elif overrides:
+    elif overrides or args.defaults_only:
         variants = variants[:2]
     elif name not in args.bdf_cases.split(","):
         variants = variants[:-1]
@@ -282,7 +283,7 @@ def bench_case(name, circuit_path, scenario_name, args):
         row["errors"] = errors(row["figures"], ref["figures"])
         rows.append(row)
         print(f"   {label}: {row['wall']:.3f} s, {row['steps']} steps, {row['calls']} rhs", flush=True)
-    if not args.quick and not args.no_baseline and not overrides:
+    if not args.quick and not args.no_baseline and not args.defaults_only and not overrides:
         base = run_baseline(system, scenario, args.baseline_limit)
         base["label"] = "baseline: solve_ivp BDF, dense FD Jacobian"
         if "figures" in base:
@@ -757,6 +758,12 @@ def main(argv=None) -> int:
     ap.add_argument("--cases", default=",".join(CASES), help="comma-separated case names")
     ap.add_argument("--bdf-cases", default="halfcar roll_50kNm", help="cases that also time the BDF variant")
     ap.add_argument("--no-baseline", action="store_true")
+    ap.add_argument(
+        "--defaults-only",
+        action="store_true",
+        help="only the default and the tight tolerance against the reference (minutes, not an hour: without "
+        "numba the pressure recovery makes every numpy variant and the baseline slow)",
+    )
     ap.add_argument("--baseline-limit", type=float, default=1200.0, help="seconds before the baseline is stopped")
     ap.add_argument("--no-scaling", action="store_true")
     ap.add_argument("--scaling", action="store_true", help="only the scaling study (its own section)")
