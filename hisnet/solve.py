@@ -342,8 +342,11 @@ class _CvodeStepper:
             raise RuntimeError(r.message)
         self.t, self.y = t0, np.array(y0, dtype=float)
         self.t_bound = t_bound
-        # the output times this segment passes, then its end
-        inside = grid[(grid > t0) & (grid < t_bound)]
+        # the output times this segment passes, then its end; one within round-off of the start
+        # takes the start's state (CVODE refuses an output time that close: "tout too close to t0")
+        near = 64.0 * np.finfo(float).eps * max(abs(t0), abs(t_bound))
+        self._t0, self._y0, self._near = t0, self.y, t0 + near
+        inside = grid[(grid > self._near) & (grid < t_bound)]
         self._targets = [float(tk) for tk in inside] + [float(t_bound)]
         self._next = 0
         self.status = "running"
@@ -373,10 +376,20 @@ class _CvodeStepper:
         return None
 
     def sample(self, ts):
-        """The states at output times ``ts`` (s), none later than the last ``step()``'s time."""
+        """The states at output times ``ts`` (s), none later than the last ``step()``'s time: each
+        is a time ``step()`` stopped at (the last one) or lies within round-off of the segment's
+        start (its state), so CVODE is never asked to interpolate outside its last step."""
         out = np.empty((len(ts), len(self.y)))
         for k, tk in enumerate(ts):
-            out[k] = self._cv.step(float(tk)).y[self._iperm] if tk < self.t else self.y
+            if tk >= self.t:
+                out[k] = self.y
+            elif tk <= self._near:
+                out[k] = self._y0
+            else:
+                r = self._cv.step(float(tk))
+                if not r.success:  # never a sample CVODE could not give
+                    raise RuntimeError(f"CVODE could not interpolate t = {tk:.9g} s: {r.message}")
+                out[k] = r.y[self._iperm]
         return out
 
 
@@ -668,7 +681,12 @@ def _advance(solver, system, stats, Y, grid, pos, bad, failure, progress, check)
                 hi = int(np.searchsorted(grid, t, side="right"))
                 ts = grid[filled:hi]
                 if isinstance(solver, _CvodeStepper):
-                    Y[filled:hi] = solver.sample(ts)
+                    try:
+                        Y[filled:hi] = solver.sample(ts)
+                    except RuntimeError as exc:
+                        stats.status = "failed"
+                        stats.message = f"integrator failed at t = {solver.t:.6g} s ({exc})"
+                        raise _Stop from None
                 else:
                     dense = solver.dense_output()
                     Y[filled:hi] = dense(ts).T if len(ts) > 1 else dense(ts[0])[None, :]
