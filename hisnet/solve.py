@@ -305,8 +305,8 @@ class _CvodeStepper:
     ``jac_into`` and ``pattern`` are in that order); ``t``, ``y`` and ``sample`` are in the
     system's order.
 
-    ``steps`` and ``rejected`` are CVODE's accepted and retried steps, counted from the times of its
-    right-hand-side calls (:class:`_StepCounter`), which scikit-sundae does not report."""
+    ``steps`` is CVODE's accepted steps, counted from the times of its right-hand-side calls
+    (:class:`_StepCounter`), which scikit-sundae does not report."""
 
     def __init__(self, rhs_into, jac_into, t0, y0, t_bound, opts, atol, pattern, linear, perm, max_step, grid, bad):
         from sksundae.cvode import CVODE
@@ -345,7 +345,7 @@ class _CvodeStepper:
         # the output times this segment passes, then its end; one within round-off of the start
         # takes the start's state (CVODE refuses an output time that close: "tout too close to t0")
         near = 64.0 * np.finfo(float).eps * max(abs(t0), abs(t_bound))
-        self._t0, self._y0, self._near = t0, self.y, t0 + near
+        self._y0, self._near = self.y, t0 + near
         inside = grid[(grid > self._near) & (grid < t_bound)]
         self._targets = [float(tk) for tk in inside] + [float(t_bound)]
         self._next = 0
@@ -355,10 +355,6 @@ class _CvodeStepper:
     @property
     def steps(self) -> int:
         return self._count.steps
-
-    @property
-    def rejected(self) -> int:
-        return self._count.rejected
 
     def step(self):
         target = self._targets[self._next]
@@ -401,16 +397,17 @@ def cycle_step(system, steps_per_cycle: float) -> float:
     Why: BDF2 (CVODE at order 2) lags the phase of an oscillation by about ``(omega*h)^2/3`` of its
     frequency and damps it by about ``(omega*h)^4/4`` a step. Where nothing else limits the step
     (the slow ring-down after a pulse, which the effective stiffness and damping are fitted to), its
-    error control lets ``h`` grow tenfold, which moves the half car's fitted roll stiffness by
-    1.2 % (``tests/unit/test_cvode.py``). The default, 80 steps per wheel-hop period (1.2 ms on the
+    error control lets ``h`` grow tenfold, and the phase error builds up over the ring-down. The
+    default, 80 steps per wheel-hop period (1.2 ms on the
     paper's cars), holds a lightly damped mode over a whole record: on the Table 1 half car without
     hydraulics, whose roll mode rings for the 3 s of a roll pulse, body roll stays within 5.1e-4 of
     its peak of the exact solution (40 steps: 2.0e-3, 60: 9.0e-4;
-    ``tests/validation/test_long_record.py``), and the half car's roll stiffness fitted to the
-    ring-down after 1 s lies within 0.03 % of a tight run's (a fit to a tail some 1e-4 of the peak,
-    which scatters by up to 0.8 % between 40 and 60 steps). The shipped cars' hydraulics damp their
-    modes more: at 40 steps their roll records were already within 3e-5 (half car) and 2.9e-4 (full
-    car) of a tight run; 80 steps cost them 22 % and 9 % more steps."""
+    ``tests/validation/test_long_record.py``), and the half car's roll ring-down after 1 s stays
+    within 1.2 % of that tail's amplitude of a tight run's, where without the bound it departs by
+    1.6 to 2.2 % (``tests/unit/test_cvode.py``). The shipped cars' hydraulics damp their modes
+    more: at 40 steps their roll records were already within 3e-5 (half car) and 2.9e-4 (full car)
+    of a tight run; from 40 to 80 steps per period the full car's steps rise by 6 % (22,131 to
+    23,374, counted from CVODE's rhs calls)."""
     if not steps_per_cycle:
         return float("inf")
     f = getattr(system, "_fastest_mode", None)
