@@ -315,21 +315,22 @@ def _fluid_properties(p, fc, kc, need_h=True):
     if liquid == 0:  # constant bulk modulus
         e = math.exp(-(p - fc[C_P_REF]) / fc[C_BETA0])
         v = e / fc[C_RHO0]
-        if need_h:
-            h = fc[C_BETA0_RHO] * (1.0 - e)
+        if need_h:  # as Fluid._h_liquid, without a difference of near-equal terms
+            h = fc[C_BETA0_RHO] * -math.expm1(-(p - fc[C_P_REF]) / fc[C_BETA0])
         dv = -v / (fc[C_BETA0] + fc[C_B1] * p)
     elif liquid == 1:  # bulk-modulus slope 1: logarithmic enthalpy
         b = fc[C_BETA0] + fc[C_B1] * p
         v = (b / fc[C_BR]) ** fc[C_NEG_INV_B1] / fc[C_RHO0]
         if need_h:
-            h = fc[C_BR_RHO] * math.log(b / fc[C_BR])
+            h = fc[C_BR_RHO] * math.log1p(fc[C_B1] * (p - fc[C_P_REF]) / fc[C_BR])
         dv = -v / b
     else:
         b = fc[C_BETA0] + fc[C_B1] * p
         v = math.exp(math.log(b / fc[C_BR]) * fc[C_NEG_INV_B1]) / fc[C_RHO0]
         dv = -v / b
         if need_h:
-            h = (b * v - fc[C_BR_RHO]) / fc[C_B1_M1]
+            x = math.log1p(fc[C_B1] * (p - fc[C_P_REF]) / fc[C_BR])
+            h = fc[C_BR_RHO] / fc[C_B1_M1] * math.expm1((1.0 + fc[C_NEG_INV_B1]) * x)
     if kc[K_AIR] == 1:
         n = fc[C_AIR_N]
         floor = fc[C_GAS_FLOOR]

@@ -138,12 +138,16 @@ class Fluid:
     def _h_liquid(self, p):
         b1 = self.bulk_modulus_slope
         pr = self.reference_pressure
+        # each written without a difference of near-equal terms: with a near-rigid oil (1e15 Pa)
+        # ``b*v - b_r/rho`` cancels to 1e-4 J/kg, and the pipes' momentum (rho times the
+        # enthalpy difference) would carry a noise of 0.2 Pa
         if b1 == 0.0:
-            return self.bulk_modulus / self.density * (1.0 - np.exp(-(p - pr) / self.bulk_modulus))
+            return self.bulk_modulus / self.density * -np.expm1(-(p - pr) / self.bulk_modulus)
         br = self._b(pr)
+        x = np.log1p(b1 * (p - pr) / br)  # log(b/b_r)
         if abs(b1 - 1.0) < 1e-9:
-            return br / self.density * np.log(self._b(p) / br)
-        return (self._b(p) * self._v_liquid(p) - br / self.density) / (b1 - 1.0)
+            return br / self.density * x
+        return br / self.density / (b1 - 1.0) * np.expm1((1.0 - 1.0 / b1) * x)
 
     # -- entrained gas -----------------------------------------------------------------------
     @functools.cached_property
@@ -240,7 +244,7 @@ class Fluid:
             br = self.bulk_modulus + b1 * pr
             v = np.exp(np.log(b / br) * (-1.0 / b1)) / self.density
             dv = -v / b
-            h = (b * v - br / self.density) / (b1 - 1.0)
+            h = br / self.density / (b1 - 1.0) * np.expm1((1.0 - 1.0 / b1) * np.log1p(b1 * (p - pr) / br))
         if self.air_fraction > 0:
             vg, dvg, hg = self._gas_properties(p)
             v = v + vg

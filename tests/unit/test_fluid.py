@@ -104,6 +104,20 @@ def test_enthalpy_derivative_is_specific_volume(name):
         assert fl.enthalpy(b) - fl.enthalpy(a) == pytest.approx(integral, rel=1e-9)
 
 
+@pytest.mark.parametrize("slope", [0.0, 1.0, 6.0])
+def test_enthalpy_of_a_near_rigid_oil_resolves_a_pascal(slope):
+    """With 1e15 Pa the enthalpy is some 2e3 J/kg and moves by v = 1.15e-3 J/kg per pascal; a form
+    that subtracts near-equal terms (``b*v - b_r/rho``, ``1 - exp(-dp/beta)``) leaves a noise of
+    1e-4 J/kg, a tenth of that step, which the pipes' momentum (rho times the enthalpy difference
+    of its ends) reads as a pressure difference of 0.1 Pa."""
+    fl = Fluid(density=870.0, viscosity=0.05, bulk_modulus=1e15, bulk_modulus_slope=slope)
+    p = np.array([0.3e6, 2e6, 7e6])
+    dh = fl.enthalpy(p + 1.0) - fl.enthalpy(p - 1.0)
+    assert dh == pytest.approx(2.0 * fl.specific_volume(p), rel=1e-9)
+    _, _, h = fl.properties(p + 1.0)
+    assert h - fl.properties(p - 1.0)[2] == pytest.approx(dh, rel=1e-12)
+
+
 @pytest.mark.parametrize("name", FLUIDS)
 def test_internal_energy_derivative_is_p_over_rho_beta(name):
     fl = FLUIDS[name]
