@@ -1,8 +1,9 @@
 """Analysis of an assembled system: its Jacobian and linear modes at a state.
 
 ``linear_modes(system)`` linearises the right-hand side at static equilibrium (central
-differences, each state stepped by a millionth of its typical size) and returns its eigenvalues
-as modes: undamped natural frequency ``|lambda|/(2*pi)``, damping ratio ``-Re(lambda)/|lambda|``
+differences in :class:`PressureCoordinates`, each coordinate stepped by a millionth of its
+typical size, so the quotients stay clean however stiff the oil) and returns its eigenvalues as
+modes: undamped natural frequency ``|lambda|/(2*pi)``, damping ratio ``-Re(lambda)/|lambda|``
 and a label naming the motion that holds most of the mode's energy.
 
 Labelling. For an eigenvector, the mechanical energy is estimated as
@@ -24,6 +25,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.sparse as sp
 
 from .errors import HisnetError, Issue, PhysicalError, SchemaError
 
@@ -73,6 +75,118 @@ def jacobian(system, y=None, f_ext=None, rel_step: float = 1e-6, states=None) ->
     return J
 
 
+class PressureCoordinates:
+    """The state with each node's mass state replaced by its pressure (Pa), for linearising.
+
+    The right-hand side recovers a node's pressure from its mass, and that recovery carries a
+    round-off of some ``eps*beta`` (:func:`hisnet.assembly.recover_pressure`): 0.2 to 2 Pa with a
+    near-rigid oil of 1e15 Pa, as much as a difference step of the Jacobian may move a pressure
+    before it reaches into a valve's regularised law at rest. In these coordinates the pressures
+    are held, not recovered, a stroke moves no pressure, and the difference quotients are clean at
+    any stiffness and insensitive to the step (1e-6 and 1e-8 of the typical sizes give the shipped
+    half car's slow eigenvalues to 5e-8). A node's mass is ``m = V(p, V_g)/v(p)``
+    with ``V_g`` its geometric volume (chamber strokes, spool lifts), so its pressure moves as
+
+        dp/dt = (dm/dt - (dV_g/dt)/v) / (dm/dp),   dm/dp = (dV/dp)/v - V (dv/dp)/v^2,
+
+    and every other state is as in the right-hand side. The change of coordinates is smooth, so
+    the Jacobians in both have the same eigenvalues at an equilibrium; :meth:`tangent` maps a
+    vector of these coordinates to the state's."""
+
+    def __init__(self, system):
+        self.system = system
+        self.pp = system.pp
+
+    def coordinates(self, y) -> np.ndarray:
+        """``y`` with its mass states replaced by the node pressures."""
+        z = np.array(y, dtype=float)
+        z[..., self.pp] = self.system.pressures(y)
+        return z
+
+    def state(self, z) -> np.ndarray:
+        """The state whose nodes hold the pressures of ``z`` at its geometry."""
+        return self.system.state_at(z, z[..., self.pp])
+
+    def _dm_dp(self, z):
+        s = self.system
+        p = z[self.pp]
+        V, dV = s._volume_at(p, s._geometric_volume(z))
+        v, dv = s.fluid.properties(p)[:2]
+        return dV / v - V * dv / v**2, v
+
+    def rhs(self, t, z, f_ext, q_src, road=None) -> np.ndarray:
+        """dz/dt: the right-hand side at the held pressures, its mass rates turned into pressure rates."""
+        s = self.system
+        p = z[self.pp]
+        dy = s.rhs(t, self.state(z), f_ext, q_src, road, p=p)
+        dm_dp, v = self._dm_dp(z)
+        m_dot = s.cap * dy[self.pp]  # the mass state is p_static + (m - m_static)/cap
+        vg_dot = s._geometric_volume(dy) - s.v_rigid  # linear in the strokes and lifts
+        dz = dy.copy()
+        dz[self.pp] = (m_dot - vg_dot / v) / dm_dp
+        return dz
+
+    def sparsity(self) -> sp.csr_matrix:
+        """Structural non-zeros of d(dz/dt)/dz: the state Jacobian's, and in a node's row also
+        those of its strokes' and lifts' rates and the strokes and lifts themselves (its volume)."""
+        s = self.system
+        P = sp.csr_matrix(s.jac_sparsity(), dtype=float)
+        P.data[:] = 1.0
+        n = s.n_states
+        geo = sp.csr_matrix((s.n_p, n))
+        extra = geo
+        bs = sp.csr_matrix((np.abs(s.BS) > 0).astype(float))
+        cols = np.arange(s.mq.start, s.mq.stop)
+        extra = extra + bs @ P[s.mq] + _columns(bs, cols, n)
+        if len(s.spool_states):
+            bx = sp.csr_matrix((np.abs(s.Bx_spool) > 0).astype(float))
+            extra = extra + bx @ P[s.spool_states] + _columns(bx, s.spool_states, n)
+        rows = np.arange(s.pp.start, s.pp.stop)
+        lift = sp.csr_matrix((np.ones(s.n_p), (rows, np.arange(s.n_p))), shape=(n, s.n_p))
+        out = (P + lift @ extra).tocsr()
+        out.data[:] = 1.0
+        return out
+
+    def tangent(self, z, dz) -> np.ndarray:
+        """The state's change for a small change ``dz`` of these coordinates at ``z``."""
+        s = self.system
+        dm_dp, v = self._dm_dp(z)
+        d = np.array(dz)
+        dvg = s._geometric_volume(d) - s.v_rigid
+        d[self.pp] = (dm_dp * dz[self.pp] + dvg / v) / s.cap
+        return d
+
+
+def _columns(block, cols, n) -> sp.csr_matrix:
+    """``block`` (rows, len(cols)) placed at columns ``cols`` of a matrix of ``n`` columns."""
+    block = sp.coo_matrix(block)
+    return sp.csr_matrix((block.data, (block.row, np.asarray(cols)[block.col])), shape=(block.shape[0], n))
+
+
+def pressure_jacobian(system, y=None, f_ext=None, rel_step: float = 1e-6) -> np.ndarray:
+    """Dense Jacobian in :class:`PressureCoordinates` at state ``y`` (default: static
+    equilibrium), by central differences, each coordinate stepped by ``rel_step`` of its typical
+    size (a mass state's typical size is a pressure's). Exact to the difference quotient however
+    stiff the fluid, where :func:`jacobian`'s quotients of the mass states carry the pressure
+    recovery's round-off."""
+    y0 = system.initial_state() if y is None else np.asarray(y, dtype=float)
+    f = np.zeros(system.mech.n) if f_ext is None else f_ext
+    q = np.zeros(len(system.source_names))
+    pc = PressureCoordinates(system)
+    z0 = pc.coordinates(y0)
+    typical = system.layout.typical_array()
+    steps = np.broadcast_to(np.asarray(rel_step, dtype=float), typical.shape)
+    n = len(z0)
+    J = np.empty((n, n))
+    for j in range(n):
+        h = steps[j] * typical[j]
+        zp, zm = z0.copy(), z0.copy()
+        zp[j] += h
+        zm[j] -= h
+        J[:, j] = (pc.rhs(0.0, zp, f, q) - pc.rhs(0.0, zm, f, q)) / (2.0 * h)
+    return J
+
+
 def _energy_weights(system, y0):
     """Per-state weights w with (1/2) sum w |phi|^2 an energy-like measure (mechanics separately)."""
     w = np.zeros(system.n_states)
@@ -87,17 +201,18 @@ def _energy_weights(system, y0):
     return w
 
 
-def _label(system, phi, K, weights) -> tuple[str, float]:
+def _label(system, phi, p, K, weights) -> tuple[str, float]:
+    """The label of mode shape ``phi`` (over the state) whose node pressures are ``p``, and the
+    share of its energy held by the mechanics."""
     mech = system.mech
     q, v = phi[system.mq], phi[system.mv]
     kinetic = weights[system.mv] * np.abs(v) ** 2
     mech_energy = 0.5 * (kinetic.sum() + float(np.real(np.conj(q) @ K @ q)))
     hyd = np.ones(system.n_states, dtype=bool)
     hyd[: system.mv.stop] = False
-    # the node states are masses: the compression energy is in the pressure change, the mass change
-    # less what the volume change takes (linearised, as System.linear_pressures)
+    # the node states are masses: the compression energy is in the pressure change
     phi = phi.copy()
-    phi[system.pp] = system.linear_pressures(phi, system._geometric_volume(phi) - system.v_rigid + system._vg_static)
+    phi[system.pp] = p
     hyd[system.bnd] = False  # what crossed a boundary stores nothing
     hyd_energy = 0.5 * float(np.sum(weights[hyd] * np.abs(phi[hyd]) ** 2))
     total = mech_energy + hyd_energy
@@ -118,31 +233,6 @@ def _label(system, phi, K, weights) -> tuple[str, float]:
     return "wheel hop", fraction
 
 
-#: Pa: the pressure change a difference step of a displacement or a spool lift may cause
-MODE_STEP_PRESSURE = 1.0
-
-
-def _mode_steps(system) -> np.ndarray:
-    """Relative difference steps for :func:`linear_modes`: 1e-6 of each typical size, but a
-    displacement or spool lift, which moves a node's volume at fixed mass, at most as far as
-    changes a pressure by ``MODE_STEP_PRESSURE`` (a larger step would reach into the regularised
-    square root of a valve at rest and return a secant instead of the tangent)."""
-    typical = system.layout.typical_array()
-    rel = np.full(len(typical), 1e-6)
-    if system.n_p:
-        gain = system.rho_ref / system.cap  # Pa per m^3 of volume at fixed mass
-        per_q = np.max(np.abs(system.BS) * gain[:, None], axis=0)
-        cols = np.arange(system.mq.start, system.mq.stop)
-        with np.errstate(divide="ignore"):
-            rel[cols] = np.minimum(rel[cols], MODE_STEP_PRESSURE / per_q / typical[cols])
-        if len(system.spool_states):
-            per_x = np.max(np.abs(system.Bx_spool) * gain[:, None], axis=0)
-            sc = system.spool_states
-            with np.errstate(divide="ignore"):
-                rel[sc] = np.minimum(rel[sc], MODE_STEP_PRESSURE / per_x / typical[sc])
-    return rel
-
-
 def linear_modes(system, y=None, zero_tol: float = 1e-6) -> list[Mode]:
     """Linear modes at ``y`` (default: static equilibrium), slowest first.
 
@@ -155,8 +245,12 @@ def linear_modes(system, y=None, zero_tol: float = 1e-6) -> list[Mode]:
     ``quasi_static`` when every hydraulic mode is at least ``QUASI_STATIC_RATIO`` times faster: the
     fluid follows it as if rigid (the rigid-fluid limit)."""
     y0 = system.initial_state() if y is None else np.asarray(y, dtype=float)
-    J = jacobian(system, y0, rel_step=_mode_steps(system))
-    lam, vecs = np.linalg.eig(J)
+    pc = PressureCoordinates(system)
+    z0 = pc.coordinates(y0)
+    lam, zvecs = np.linalg.eig(pressure_jacobian(system, y0))
+    # the shapes over the state (its mass states), and the pressures they carry
+    vecs = np.stack([pc.tangent(z0, zvecs[:, i]) for i in range(len(lam))], axis=1)
+    pressures = zvecs[system.pp]
     K = system.mech.stiffness_matrix()
     weights = _energy_weights(system, y0)
     scale = max(1.0, float(np.max(np.abs(lam))))
@@ -167,7 +261,7 @@ def linear_modes(system, y=None, zero_tol: float = 1e-6) -> list[Mode]:
         e = lam[i]
         if e.imag < 0:
             continue
-        label, fraction = _label(system, vecs[:, i], K, weights)
+        label, fraction = _label(system, vecs[:, i], pressures[:, i], K, weights)
         vehicle = fraction >= 0.5
         if abs(e) < zero_tol * (mech_scale if vehicle else scale):
             continue

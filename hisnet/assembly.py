@@ -461,12 +461,12 @@ class System:
         return rtol_scale * self.layout.typical_array()
 
     # -- right-hand side ---------------------------------------------------------------------------
-    def _eval(self, t, y):
+    def _eval(self, t, y, p=None):
         w = self._w
         w.t = t
         w.y = y
         p_all = self._p_all
-        p_all[: self.n_p] = self.pressures(y)
+        p_all[: self.n_p] = self.pressures(y) if p is None else p
         w.p_all = p_all
         w.v_all, w.dv_all, w.h_all = self.fluid.properties(p_all)
         flows = self._flows
@@ -478,10 +478,12 @@ class System:
         """Node volumes V and dV/dp at state ``y`` (m^3, m^3/Pa), at its pressures or at ``p``."""
         return self._volume_at(self.pressures(y) if p is None else p, self._geometric_volume(y))
 
-    def rhs(self, t, y, f_ext, q_src, road=None):
+    def rhs(self, t, y, f_ext, q_src, road=None, p=None):
         """dy/dt for external generalised loads ``f_ext``, source flows ``q_src`` and road input
-        ``road`` = (z_r, z_r') per corner (None: flat road)."""
-        w, flows = self._eval(t, y)
+        ``road`` = (z_r, z_r') per corner (None: flat road). ``p``: the node pressures, when the
+        caller holds them exactly (see :class:`hisnet.analysis.PressureCoordinates`); by default
+        they are recovered from the mass states."""
+        w, flows = self._eval(t, y, p)
         dy = np.empty_like(y)
         for f in self.edge_families:
             f.derivatives(w, dy)

@@ -32,8 +32,11 @@ times its acceleration). The formulation of the fluid states does not matter: ev
 finite difference of the System's own right-hand side and output functions.
 
 Linear response. At the static equilibrium ``y0`` (:func:`hisnet.analysis.static_equilibrium`),
-``A = d(rhs)/dy`` by central differences over the structural sparsity (columns of one colour are
-perturbed together), ``B`` and ``C``, ``D`` likewise; ``H(j*omega) = C (j*omega*I - A)^-1 B + D``.
+``A = d(rhs)/dx`` by central differences over the structural sparsity (columns of one colour are
+perturbed together), ``B`` and ``C``, ``D`` likewise, in the coordinates ``x`` of
+:class:`hisnet.analysis.PressureCoordinates` (each node's pressure in place of its mass state: the
+quotients of the mass states carry the pressure recovery's round-off, which with a near-rigid oil
+swamps them); ``H(j*omega) = C (j*omega*I - A)^-1 B + D``.
 The states are scaled by their typical sizes first (``T^-1 A T``: the raw matrix mixes metres,
 radians and pascals, and its shifted form has a condition number of 1e23 on the full car, 1e6
 scaled). The sweep (:func:`linear_response`) diagonalises the scaled ``A`` once and evaluates every
@@ -200,12 +203,13 @@ class _Extra:
         return (self.Ey @ Y.T + self.Edy @ DY.T + self.Ez @ ZR.T + self.Ezd @ ZRD.T).T
 
 
-def _state_channels(system, Y) -> tuple[list[str], FloatArray]:
+def _state_channels(system, Y, P=None) -> tuple[list[str], FloatArray]:
     """The state-only channels of :func:`hisnet.results.derive_channels` (the tyre channels, which
-    need the road, come from :class:`_Extra`) for rows of states ``Y``."""
+    need the road, come from :class:`_Extra`) for rows of states ``Y`` (their node pressures ``P``
+    when the caller holds them)."""
     from .results import derive_channels
 
-    ch = derive_channels(system, np.atleast_2d(Y))
+    ch = derive_channels(system, np.atleast_2d(Y), P=P)
     names = [k for k in ch if not k.startswith(("tyre.", "road."))]
     return names, np.column_stack([ch[k] for k in names])
 
@@ -241,8 +245,8 @@ def select_outputs(system, patterns) -> list[str]:
 class _Jacobian:
     """Central-difference d(rhs)/dy over the structural pattern, columns of one colour together."""
 
-    def __init__(self, system, rhs):
-        pattern = sp.csc_matrix(system.jac_sparsity(), dtype=float)
+    def __init__(self, system, rhs, pattern=None):
+        pattern = sp.csc_matrix(system.jac_sparsity() if pattern is None else pattern, dtype=float)
         pattern = (pattern + sp.identity(system.n_states, format="csc")).tocsc()
         pattern.sum_duplicates()
         pattern.sort_indices()
@@ -290,7 +294,10 @@ def _fast_rhs(system):
 # -- linearisation ---------------------------------------------------------------------------------
 @dataclass
 class Linearisation:
-    """``dy/dt = A dy + B_f f + B_q q + B_z z_r + B_zd z_r'``, ``out = C dy + D_* (inputs)`` at ``y0``."""
+    """``dx/dt = A dx + B_f f + B_q q + B_z z_r + B_zd z_r'``, ``out = C dx + D_* (inputs)`` at the
+    state ``y0``, in the coordinates ``x`` of ``coordinates`` (a
+    :class:`~hisnet.analysis.PressureCoordinates`: the node pressures in place of their mass states)
+    or, when it is None, of the state itself."""
 
     system: object
     y0: FloatArray
@@ -302,6 +309,7 @@ class Linearisation:
     units: list[str]
     mass_gradient: FloatArray  # (closed circuits, n)
     typical: FloatArray  # typical size of each state (the scaling of the solves)
+    coordinates: object = None
     _poles: FloatArray | None = None
     _modal: tuple | None = None
     _scaled: tuple | None = None
@@ -322,9 +330,12 @@ class Linearisation:
         return self._poles
 
 
-def linearise(system, y0=None) -> Linearisation:
-    """The linearisation of ``system`` at ``y0`` (default: the static equilibrium under no load)."""
-    from .analysis import static_equilibrium
+def linearise(system, y0=None, pressure_coordinates: bool = True) -> Linearisation:
+    """The linearisation of ``system`` at ``y0`` (default: the static equilibrium under no load),
+    in :class:`~hisnet.analysis.PressureCoordinates` (the default: clean difference quotients at any
+    stiffness of the oil) or, with ``pressure_coordinates=False``, in the state's own (the
+    harmonic balance's)."""
+    from .analysis import PressureCoordinates, static_equilibrium
 
     if y0 is None:
         y0, _ = static_equilibrium(system)
@@ -333,11 +344,16 @@ def linearise(system, y0=None) -> Linearisation:
     n, nd, nc, ns = system.n_states, mech.n, len(mech.corner_names), len(system.source_names)
     f0, q0, z0 = np.zeros(nd), np.zeros(ns), np.zeros(nc)
     road0 = (z0, z0)
-    jac = _Jacobian(system, system.rhs)
-    A = jac(y0, f0, q0, road0)
+    pc = PressureCoordinates(system) if pressure_coordinates and system.n_p else None
+    if pc is None:
+        x0, fun, pattern = y0, system.rhs, None
+    else:
+        x0, fun, pattern = pc.coordinates(y0), pc.rhs, pc.sparsity()
+    jac = _Jacobian(system, fun, pattern)
+    A = jac(x0, f0, q0, road0)
 
     def rhs_of(f=f0, q=q0, z=z0, zd=z0):
-        return system.rhs(0.0, y0, f, q, (z, zd)).copy()
+        return fun(0.0, x0, f, q, (z, zd)).copy()
 
     B = {}
     for key, size, step in (("f", nd, 1.0), ("q", ns, 1e-6), ("z", nc, 1e-6), ("zd", nc, 1e-5)):
@@ -351,10 +367,14 @@ def linearise(system, y0=None) -> Linearisation:
         B[key] = cols
     # state-only channels by central differences, every state
     h = jac.h
-    Yp = y0 + np.diag(h)
-    Ym = y0 - np.diag(h)
-    names, Vp = _state_channels(system, Yp)
-    _, Vm = _state_channels(system, Ym)
+    Xp = x0 + np.diag(h)
+    Xm = x0 - np.diag(h)
+    if pc is None:
+        names, Vp = _state_channels(system, Xp)
+        _, Vm = _state_channels(system, Xm)
+    else:
+        names, Vp = _state_channels(system, pc.state(Xp), Xp[:, system.pp])
+        _, Vm = _state_channels(system, pc.state(Xm), Xm[:, system.pp])
     Cs = ((Vp - Vm) / (2 * h)[:, None]).T
     Cs[np.abs(Cs) < 1e-300] = 0.0
     ex = _Extra(system)
@@ -372,21 +392,24 @@ def linearise(system, y0=None) -> Linearisation:
     from .results import unit_of
 
     units = [unit_of(k) for k in names] + ex.units
-    G = _mass_gradient(system, y0, h)
-    return Linearisation(system, y0, A, B, C, D, names + ex.names, units, G, system.layout.typical_array())
+    G = _mass_gradient(system, x0, h, None if pc is None else pc.state)
+    typical = system.layout.typical_array()
+    return Linearisation(system, y0, A, B, C, D, names + ex.names, units, G, typical, pc)
 
 
-def _mass_gradient(system, y0, h) -> FloatArray:
-    """Gradient of the fluid mass of each closed circuit (kg per unit state), central differences."""
+def _mass_gradient(system, x0, h, state=None) -> FloatArray:
+    """Gradient of the fluid mass of each closed circuit (kg per unit coordinate), central
+    differences; ``state`` maps coordinates to the state (default: they are the state)."""
     _, closed, _ = system.fluid_circuits()
-    G = np.zeros((len(closed), len(y0)))
+    G = np.zeros((len(closed), len(x0)))
     if not len(closed):
         return G
-    for j in range(len(y0)):
-        yp, ym = y0.copy(), y0.copy()
-        yp[j] += h[j]
-        ym[j] -= h[j]
-        G[:, j] = (system.fluid_mass(yp)[closed] - system.fluid_mass(ym)[closed]) / (2 * h[j])
+    state = state or (lambda x: x)
+    for j in range(len(x0)):
+        xp, xm = x0.copy(), x0.copy()
+        xp[j] += h[j]
+        xm[j] -= h[j]
+        G[:, j] = (system.fluid_mass(state(xp))[closed] - system.fluid_mass(state(xm))[closed]) / (2 * h[j])
     return G
 
 
@@ -590,6 +613,8 @@ class HarmonicBalance:
     """The periodic response of ``system`` to ``U cos(omega t)`` of one input (module docstring)."""
 
     def __init__(self, lin: Linearisation, inp: Input, harmonics: int = 1, samples: int | None = None):
+        if lin.coordinates is not None:  # the harmonics are of the state itself
+            lin = linearise(lin.system, lin.y0, pressure_coordinates=False)
         self.lin = lin
         self.system = system = lin.system
         self.inp = inp
@@ -897,7 +922,7 @@ def frequency_response(
         outputs = [n for n in ("body.bounce", "body.roll", "body.pitch") if n in system.mech.dof_names]
     names = select_outputs(system, [outputs] if isinstance(outputs, str) else outputs)
     freqs = frequency_grid() if frequencies is None else np.asarray(frequencies, dtype=float)
-    lin = lin or linearise(system)
+    lin = lin or linearise(system, pressure_coordinates=amplitude is None)
     idx = [lin.outputs.index(nm) for nm in names]
     units = [lin.units[i] for i in idx]
     converged = None

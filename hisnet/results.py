@@ -686,10 +686,11 @@ def _unfinite(d: dict):
     return d
 
 
-def derive_channels(system, Y: np.ndarray, t=None, scenario=None) -> dict[str, np.ndarray]:
+def derive_channels(system, Y: np.ndarray, t=None, scenario=None, P=None) -> dict[str, np.ndarray]:
     """Every output channel from the state history ``Y`` (rows: output times ``t``). With a
     scenario that moves the road, ``road.<corner>.z`` (tyre-contact height) is added; every run
-    has ``tyre.<corner>.deflection`` (m, positive when the tyre is compressed)."""
+    has ``tyre.<corner>.deflection`` (m, positive when the tyre is compressed). ``P``: the node
+    pressures of ``Y``'s rows when the caller holds them (default: recovered from the states)."""
     lay = system.layout
     mech = system.mech
     ch: dict[str, np.ndarray] = {}
@@ -711,14 +712,15 @@ def derive_channels(system, Y: np.ndarray, t=None, scenario=None) -> dict[str, n
         ch[f"tyre.{c}.deflection"] = road[:, j] - wheels[:, j]
     n_t = Y.shape[0]
     p_all = np.empty((n_t, len(system.node_names)))
-    P = system.pressures(Y) if system.n_p else np.zeros((n_t, 0))
+    if P is None:
+        P = system.pressures(Y) if system.n_p else np.zeros((n_t, 0))
     p_all[:, : system.n_p] = P
     p_all[:, system.n_p :] = system.p_fixed
     for k, name in enumerate(system.node_names):
         ch[f"node.{name}.p"] = p_all[:, k]
     flows = np.empty((n_t, len(system.flow_names)))
     for r in range(n_t):
-        _, fl = system._eval(0.0, Y[r])
+        _, fl = system._eval(0.0, Y[r], P[r] if system.n_p else None)
         flows[r] = fl
     for f in system.edge_families:
         block = flows[:, f.cols]
