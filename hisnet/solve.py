@@ -511,10 +511,11 @@ def integrate_scenario(system, scenario, options: SolverOptions | None = None, y
                     kwargs["jac_sparsity"] = sparsity
                 from scipy import integrate
 
-                return getattr(integrate, method)(fun, t_start, y_start, tb, **kwargs)
+                return _started(stats, bad, t_start, getattr(integrate, method), fun, t_start, y_start, tb, **kwargs)
 
             if opts.method == "CVODE":
-                solver = _cvode_stepper(system, kernel, inp, fun, bad, ta, y, tb, opts, atol, pattern, linear, grid)
+                args = (system, kernel, inp, fun, bad, ta, y, tb, opts, atol, pattern, linear, grid)
+                solver = _started(stats, bad, ta, _cvode_stepper, *args)
             else:
                 solver = scipy_solver(ta, y, opts.method)
             stats.segments += 1
@@ -530,6 +531,7 @@ def integrate_scenario(system, scenario, options: SolverOptions | None = None, y
                     # CVODE accepted steps that lost fluid mass: Radau takes over from the last
                     # sample that held it, to the end of this segment
                     _count(stats, solver)
+                    solver = None  # counted: a failing start of Radau must not count it again
                     t_good, y_good, pos["filled"] = check.t_good, check.y_good, check.filled_good
                     Y[pos["filled"] :] = np.nan
                     bad.clear()  # CVODE's trial rates are not Radau's
@@ -557,6 +559,20 @@ def integrate_scenario(system, scenario, options: SolverOptions | None = None, y
             stats.status, stats.success = "failed", False
             stats.message = broken
     return grid[:filled], Y[:filled], stats
+
+
+def _started(stats, bad, t_start, make, *args, **kwargs):
+    """``make(*args, **kwargs)``, the integrator of a segment starting at ``t_start``; its first
+    rates (its initial step's trial) failing as a step's would ends the run as a failure
+    (:func:`_advance`), not a crash."""
+    try:
+        with np.errstate(all="ignore"):
+            return make(*args, **kwargs)
+    except (ArithmeticError, ValueError, np.linalg.LinAlgError, RuntimeError) as exc:
+        stats.status = "failed"
+        where = f" (first non-finite rate at t = {bad['t']:.6g} s)" if bad else ""
+        stats.message = f"integrator failed starting at t = {t_start:.6g} s{where} ({type(exc).__name__}: {exc})"
+        raise _Stop from None
 
 
 def check_invariants(system, scenario, t, Y, kernel=None) -> tuple[dict, str | None]:

@@ -179,3 +179,23 @@ def test_result_save_refuses_another_run(system, tmp_path):
         r.save(tmp_path)
     r.save(tmp_path, overwrite=True)
     assert Result.load(tmp_path).meta["scenario"] == "something_else"
+
+
+@pytest.mark.parametrize("method", ["CVODE", "Radau"])
+def test_an_exception_while_a_segment_starts_is_a_failure_not_a_crash(system, monkeypatch, method):
+    """The rates fail at the first evaluation of a segment past the pulse's start (the
+    integrator's initial-step trial, outside any step, for scipy's Radau): the run fails with the
+    results before."""
+
+    def hook(index, t, dy):
+        if t > 0.1:
+            raise FloatingPointError("overflow in a family")
+        return dy
+
+    _patch_rates(monkeypatch, hook)
+    sc = system.circuit.scenario("roll_50kNm")
+    sc.end_time = 0.2
+    r = hisnet.simulate(system, sc, SolverOptions(method=method, backend="numpy"))
+    assert r.solver["status"] == "failed", r.solver
+    assert "FloatingPointError: overflow in a family" in r.solver["message"]
+    assert r.time[-1] == pytest.approx(0.1) and r.solver["t_reached"] == r.time[-1]
