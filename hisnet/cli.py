@@ -28,7 +28,9 @@ then are written; an interrupt while finished results are written waits until th
 
 ``--set PATH=VALUE`` reaches list items as ``scenarios.roll.loads[0].value`` (or ``loads.0.value``).
 Every argument is checked as the file's value would be, before anything runs (exit 2); so are the
-output paths, the memory and the number of steps a run needs (:mod:`hisnet.budget`).
+output paths, the memory and the number of steps a run needs (:mod:`hisnet.budget`). An output
+folder that fails only after the run (removed, replaced by a file, its disk full) loses nothing:
+``run`` writes the results to a new temporary folder, says where, and exits with 2.
 """
 
 from __future__ import annotations
@@ -458,9 +460,13 @@ def _report_run(args, system, result, overrides, out_dir, deferred) -> int:
     for w in result.meta["warnings"][len(system.warnings) :]:  # the run's hard-physics events
         print(_warning_text(w), file=sys.stderr)
     written = []
+    lost = None  # why the results could not go where they were asked to
     if out_dir is not None:
-        saved = result.save(out_dir, overwrite=args.force)
-        if saved != out_dir:
+        saved, lost = _save_or_rescue(result, out_dir, args.force)
+        if lost is not None:
+            print(f"error: {lost}; the results were written to {saved} instead", file=sys.stderr)
+            out_dir = saved
+        elif saved != out_dir:
             print(
                 f"note: {out_dir} holds a complete run; this unfinished one went to {saved} (--force replaces it)",
                 file=sys.stderr,
@@ -476,6 +482,8 @@ def _report_run(args, system, result, overrides, out_dir, deferred) -> int:
         if written:
             print(f"  wrote {', '.join(str(p) for p in written)}")
     status = result.solver["status"]
+    if lost is not None:
+        return EXIT_INPUT
     if deferred.caught and status == "success":
         print(f"interrupted after the run: its results are complete in {out_dir or '(no --out)'}", file=sys.stderr)
         return EXIT_INTERRUPT
@@ -489,6 +497,22 @@ def _report_run(args, system, result, overrides, out_dir, deferred) -> int:
         print(f"interrupted: {result.solver['message']}; {kept}", file=sys.stderr)
         return EXIT_INTERRUPT
     return EXIT_OK
+
+
+def _save_or_rescue(result, out_dir: Path, force: bool) -> tuple[Path, str | None]:
+    """``result.save(out_dir)``; when the folder was checked before the run but cannot be written
+    now (removed and replaced by a file, made read-only, its disk full), the results go to a new
+    temporary folder instead, and the reason is returned with it: a computed run is never lost."""
+    import tempfile
+
+    from .errors import OutputError
+
+    try:
+        return result.save(out_dir, overwrite=force), None
+    except (OutputError, OSError) as exc:
+        reason = str(exc) if isinstance(exc, OutputError) else f"cannot write to {out_dir}: {exc.strerror or exc}"
+        rescue = Path(tempfile.mkdtemp(prefix=f"hisnet-{result.meta.get('scenario') or 'run'}-"))
+        return result.save(rescue, overwrite=True), reason
 
 
 def _warning_text(w: str) -> str:

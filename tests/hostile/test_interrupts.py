@@ -50,6 +50,52 @@ def test_an_interrupt_while_the_results_are_written_keeps_them_whole(tmp_path, m
     assert len(r.time) == 51  # 1 ms samples over 0.05 s
 
 
+@pytest.mark.parametrize("mishap", ["folder replaced by a file", "disk full"])
+def test_a_folder_that_fails_after_the_run_loses_nothing(tmp_path, monkeypatch, mishap):
+    """The output folder passed the checks before the run, then became unwritable while it ran
+    (removed and replaced by a file, or its disk full): the computed run goes to a new temporary
+    folder, the message says why and where, and the exit code is 2."""
+    import errno
+    import re
+    import shutil
+
+    from hisnet import solve
+
+    out = tmp_path / "out"
+    simulate = solve.simulate
+    write = Result._write
+    calls = []
+
+    def simulate_then_mishap(*args, **kwargs):
+        result = simulate(*args, **kwargs)
+        if mishap == "folder replaced by a file":
+            shutil.rmtree(out)
+            out.write_text("not a folder")
+        return result
+
+    def write_once_full(self, d):
+        calls.append(d)
+        if len(calls) == 1:
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+        write(self, d)
+
+    monkeypatch.setattr(solve, "simulate", simulate_then_mishap)
+    if mishap == "disk full":
+        monkeypatch.setattr(Result, "_write", write_once_full)
+    rc, text = _main(["run", str(SMALL), "-s", "roll", "--quiet", "--out", str(out)])
+    assert rc == cli.EXIT_INPUT, text
+    assert "Traceback" not in text
+    found = re.search(r"the results were written to (\S+) instead", text)
+    assert found, text
+    rescued = Path(found.group(1))
+    try:
+        r = Result.load(rescued)
+        assert r.solver["status"] == "success"
+        assert len(r.time) == 51 and r.time[-1] == pytest.approx(0.05)
+    finally:
+        shutil.rmtree(rescued, ignore_errors=True)
+
+
 def test_an_unfinished_run_never_replaces_a_complete_one(tmp_path):
     system = hisnet.assemble(hisnet.load(SMALL))
     complete = hisnet.simulate(system, "roll")
