@@ -752,7 +752,7 @@ def _si_unit(dim: str) -> str:
 def read_load(r, m, path, has_pitch: bool) -> Load | None:
     """One entry of ``<scenario>.loads``."""
     kind = m.get("kind")
-    dim = LOAD_KINDS[kind][0] if kind in LOAD_KINDS else "force"
+    dim = LOAD_KINDS[kind][0] if isinstance(kind, str) and kind in LOAD_KINDS else "force"  # else refused below
     sig, values = _read_signal(r, m, path, _LOAD_HEAD, LOAD_SHAPE_PARAMS, "value", dim)
     if values.get("kind") == "pitch_moment" and not has_pitch:
         r.issue(

@@ -346,6 +346,14 @@ CASES: list[Case] = [
         "too large",
         "plain number",
     ),
+    # a list where a name belongs (found by test_fuzz: it was a TypeError in the load reader)
+    Case(
+        "shape: a list as a load's kind",
+        "shape",
+        "error",
+        check_of(small(("{kind: roll_moment,", "{kind: [roll_moment],"))),
+        "found a list",
+    ),
     # -- files: encodings, nesting, things that are not files ----------------------------------
     Case("file: Latin-1", "file", "error", _bytes("latin.yaml", "name: caf\xe9\n".encode("latin-1")), "not UTF-8"),
     Case("file: UTF-16", "file", "error", _bytes("u16.yaml", SMALL.read_text().encode("utf-16")), "UTF-16"),
