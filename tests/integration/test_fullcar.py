@@ -181,10 +181,11 @@ def test_pitch_sends_almost_no_fluid_to_the_accumulators(pitch):
     assert th.max() > 0.02  # nose down, by degrees
     # no roll but round-off: the pressure recovery stops within 1e-10 of each pressure (plus
     # 1e-5 Pa), which lets mirror nodes differ by that much (1.2e-8 of the pitch measured at 60
-    # steps per cycle, below 1e-9 at 40); a real asymmetry would be some 1e-3
+    # steps per cycle, below 1e-9 at 40; the wheels 5e-8 of their travel); a real asymmetry
+    # would be some 1e-3
     assert np.abs(pitch["body.roll"]).max() < 1e-7 * th.max()
     w = wheels(pitch)
-    assert np.abs(w[:, 0] - w[:, 1]).max() < 1e-8 * np.abs(w).max()
+    assert np.abs(w[:, 0] - w[:, 1]).max() < 1e-7 * np.abs(w).max()
     chambers = np.column_stack([pitch[f"node.{c}_{s}.p"] for c in CORNERS for s in ("top", "bottom")])
     swing = np.abs(chambers - P_S).max()
     assert swing > 1e6  # the chambers see MPa

@@ -227,18 +227,21 @@ def test_a_source_feeding_a_circuit_without_reservoir_has_no_steady_state():
 @pytest.mark.parametrize(
     ("flow", "message"),
     [
-        ("-1500 l/min", "absolute pressure of"),  # Poiseuille's drop would exceed the 2 MPa supply
-        ("-15000 l/min", "Newton's method stopped"),  # the closed end cannot recover a pressure
+        ("-1500 l/min", ("absolute pressure of",)),  # Poiseuille's drop would exceed the 2 MPa supply
+        # ten times the drop: Newton's method either stops or ends in the cavity beyond the model's
+        # range, which of the two depends on the round-off along its path
+        ("-15000 l/min", ("Newton's method stopped", "absolute pressure of")),
     ],
 )
 def test_a_flow_the_line_cannot_pass_steadily_is_a_located_error(flow, message):
     """The water-hammer line asked to draw a flow whose laminar drop exceeds its supply pressure:
     at 1500 l/min the steady state would need a negative absolute pressure (beyond the cavity
-    model), at 15000 l/min Newton's method finds no state at all. Both are errors at the start key."""
+    model), at 15000 l/min too, or Newton's method finds no state at all. Both are errors at the
+    start key."""
     circuit = hisnet.load(WATER_HAMMER, overrides={"edges.line.segments": 8, "scenarios.closure.flows.end.flow": flow})
     system = hisnet.assemble(circuit)
     with pytest.raises(PhysicalError) as info:
         start_state(system, circuit.scenario("closure"))
     issue = located(info.value, str(WATER_HAMMER), WATER_HAMMER.read_text())
     assert issue.path == "scenarios.closure.start"
-    assert message in issue.message, issue.format()
+    assert any(m in issue.message for m in message), issue.format()
