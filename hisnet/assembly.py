@@ -481,7 +481,7 @@ class System:
     def rhs(self, t, y, f_ext, q_src, road=None, p=None):
         """dy/dt for external generalised loads ``f_ext``, source flows ``q_src`` and road input
         ``road`` = (z_r, z_r') per corner (None: flat road). ``p``: the node pressures, when the
-        caller holds them exactly (see :class:`hisnet.analysis.PressureCoordinates`); by default
+        caller holds them exactly (see :class:`hisnet.operating.PressureCoordinates`); by default
         they are recovered from the mass states."""
         w, flows = self._eval(t, y, p)
         dy = np.empty_like(y)

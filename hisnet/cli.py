@@ -43,11 +43,7 @@ import sys
 import time
 from pathlib import Path
 
-EXIT_OK, EXIT_INPUT, EXIT_SOLVER, EXIT_INTERRUPT = 0, 2, 3, 130
-
-
-class InputError(Exception):
-    """A bad argument or input file outside the circuit loader's checks (exit code 2)."""
+from .errors import EXIT_INPUT, EXIT_INTERRUPT, EXIT_OK, EXIT_SOLVER, InputError
 
 
 # -- progress ------------------------------------------------------------------------------------

@@ -101,6 +101,20 @@ class SolveError(HisnetError):
         super().__init__(message)
 
 
+class AnalysisError(HisnetError):
+    """A transient or model that cannot give the figure asked for (too little signal, no such mode,
+    no static equilibrium)."""
+
+
+class InputError(Exception):
+    """A bad argument or input file outside the circuit loader's checks (exit code 2)."""
+
+
+#: exit codes of the command line and of a study's runs: success, bad input (a circuit file, a run
+#: folder, an argument), a solver failure (results up to it are written), interrupted (Ctrl-C, SIGTERM)
+EXIT_OK, EXIT_INPUT, EXIT_SOLVER, EXIT_INTERRUPT = 0, 2, 3, 130
+
+
 # -- warnings ------------------------------------------------------------------------------------
 class HisnetWarning(UserWarning):
     """Base class of every warning hisnet issues through :mod:`warnings`. ``issue`` is the

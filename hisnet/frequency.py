@@ -31,10 +31,10 @@ right-hand side), ``road.<corner>.z``, ``tyre.<corner>.deflection`` (m, compress
 times its acceleration). The formulation of the fluid states does not matter: everything is a
 finite difference of the System's own right-hand side and output functions.
 
-Linear response. At the static equilibrium ``y0`` (:func:`hisnet.analysis.static_equilibrium`),
+Linear response. At the static equilibrium ``y0`` (:func:`hisnet.operating.static_equilibrium`),
 ``A = d(rhs)/dx`` by central differences over the structural sparsity (columns of one colour are
 perturbed together), ``B`` and ``C``, ``D`` likewise, in the coordinates ``x`` of
-:class:`hisnet.analysis.PressureCoordinates` (each node's pressure in place of its mass state: the
+:class:`hisnet.operating.PressureCoordinates` (each node's pressure in place of its mass state: the
 quotients of the mass states carry the pressure recovery's round-off, which with a near-rigid oil
 swamps them); ``H(j*omega) = C (j*omega*I - A)^-1 B + D``.
 The states are scaled by their typical sizes first (``T^-1 A T``: the raw matrix mixes metres,
@@ -90,16 +90,9 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from .assembly import colour_columns
+from .operating import GroupedJacobian, PressureCoordinates, static_equilibrium
 
 FloatArray = np.ndarray
-
-#: relative step of the central differences (times each state's typical size). 1e-8: with the
-#: mass-like fluid states of the newer assembly a step of 1e-6 typical sizes already left the
-#: linear range of the right-hand side (the static gain of a test circuit came out 10 % stiff and
-#: grew with the step); 1e-8 agrees with the static stiffness and an independent impedance model on
-#: both formulations.
-REL_STEP = 1e-8
 
 
 # -- inputs ----------------------------------------------------------------------------------------
@@ -241,44 +234,6 @@ def select_outputs(system, patterns) -> list[str]:
     return out
 
 
-# -- finite differences ------------------------------------------------------------------------------
-class _Jacobian:
-    """Central-difference d(rhs)/dy over the structural pattern, columns of one colour together."""
-
-    def __init__(self, system, rhs, pattern=None):
-        pattern = sp.csc_matrix(system.jac_sparsity() if pattern is None else pattern, dtype=float)
-        pattern = (pattern + sp.identity(system.n_states, format="csc")).tocsc()
-        pattern.sum_duplicates()
-        pattern.sort_indices()
-        self.pattern = pattern
-        self.groups = [np.asarray(g, dtype=int) for g in colour_columns(pattern)]
-        self.rhs = rhs
-        self.h = REL_STEP * system.layout.typical_array()
-        col_of = np.repeat(np.arange(pattern.shape[1]), np.diff(pattern.indptr))
-        #: per colour: the data entries it fills, their rows and their columns' steps
-        self.fill = []
-        for g in self.groups:
-            sel = np.nonzero(np.isin(col_of, g))[0]
-            self.fill.append((sel, pattern.indices[sel], self.h[col_of[sel]]))
-
-    def __call__(self, y, f, q, road, central: bool = True) -> sp.csc_matrix:
-        p = self.pattern
-        return sp.csc_matrix((self.data(y, f, q, road, central), p.indices, p.indptr), shape=p.shape)
-
-    def data(self, y, f, q, road, central: bool = True) -> FloatArray:
-        """The non-zeros in the order of ``pattern``'s CSC data."""
-        p = self.pattern
-        data = np.empty(p.nnz)
-        f0 = None if central else self.rhs(0.0, y, f, q, road).copy()
-        for g, (sel, rows, hs) in zip(self.groups, self.fill):
-            d = np.zeros_like(y)
-            d[g] = self.h[g]
-            fp = self.rhs(0.0, y + d, f, q, road).copy()
-            fm = self.rhs(0.0, y - d, f, q, road) if central else f0
-            data[sel] = (fp[rows] - fm[rows]) / ((2.0 if central else 1.0) * hs)
-        return data
-
-
 def _fast_rhs(system):
     """The compiled kernel's rhs when it covers the circuit (the same law as ``System.rhs``,
     :mod:`hisnet.compiled`), else ``System.rhs``."""
@@ -296,7 +251,7 @@ def _fast_rhs(system):
 class Linearisation:
     """``dx/dt = A dx + B_f f + B_q q + B_z z_r + B_zd z_r'``, ``out = C dx + D_* (inputs)`` at the
     state ``y0``, in the coordinates ``x`` of ``coordinates`` (a
-    :class:`~hisnet.analysis.PressureCoordinates`: the node pressures in place of their mass states)
+    :class:`~hisnet.operating.PressureCoordinates`: the node pressures in place of their mass states)
     or, when it is None, of the state itself."""
 
     system: object
@@ -332,11 +287,9 @@ class Linearisation:
 
 def linearise(system, y0=None, pressure_coordinates: bool = True) -> Linearisation:
     """The linearisation of ``system`` at ``y0`` (default: the static equilibrium under no load),
-    in :class:`~hisnet.analysis.PressureCoordinates` (the default: clean difference quotients at any
+    in :class:`~hisnet.operating.PressureCoordinates` (the default: clean difference quotients at any
     stiffness of the oil) or, with ``pressure_coordinates=False``, in the state's own (the
     harmonic balance's)."""
-    from .analysis import PressureCoordinates, static_equilibrium
-
     if y0 is None:
         y0, _ = static_equilibrium(system)
     y0 = np.asarray(y0, dtype=float)
@@ -349,7 +302,7 @@ def linearise(system, y0=None, pressure_coordinates: bool = True) -> Linearisati
         x0, fun, pattern = y0, system.rhs, None
     else:
         x0, fun, pattern = pc.coordinates(y0), pc.rhs, pc.sparsity()
-    jac = _Jacobian(system, fun, pattern)
+    jac = GroupedJacobian(system, fun, pattern)
     A = jac(x0, f0, q0, road0)
 
     def rhs_of(f=f0, q=q0, z=z0, zd=z0):
@@ -622,7 +575,7 @@ class HarmonicBalance:
         self.M = samples or max(16, 8 * self.H)
         self.theta = 2 * np.pi * np.arange(self.M) / self.M
         self.rhs = _fast_rhs(system)
-        self.jac = _Jacobian(system, self.rhs)
+        self.jac = GroupedJacobian(system, self.rhs)
         self.scale = system.layout.typical_array()
         _, self.closed, _ = system.fluid_circuits()
         self.m0 = system.fluid_mass(lin.y0)[self.closed]
@@ -1000,8 +953,6 @@ def sine_response(
     periods are projected on ``exp(j omega t)``. The load is switched on along a raised cosine over
     the first period so that the start excites little free motion."""
     from sksundae.cvode import CVODE
-
-    from .analysis import static_equilibrium
 
     inp = inputs(system)[input]
     y0, _ = static_equilibrium(system)

@@ -4,7 +4,7 @@ Takes an assembled system whose body declares ``cg_height`` (the roll-axis model
 :mod:`hisnet.vehicle`, "Lateral acceleration") and gives, in SI:
 
 * :func:`steady_state` - the static equilibrium under a constant lateral acceleration ``a_y``
-  (:func:`hisnet.analysis.static_equilibrium` with the lateral loads; the gravity moment of the
+  (:func:`hisnet.operating.static_equilibrium` with the lateral loads; the gravity moment of the
   rolled body is in the right-hand side): roll angle, each tyre's load change and each axle's
   lateral load transfer;
 * :func:`static_roll_gradient` - ``d phi / d a_y`` from two such equilibria at ``+-a_y``;
@@ -28,37 +28,13 @@ Positive ``a_y`` is a left-hand turn: the body rolls to the right, the right tyr
 
 from __future__ import annotations
 
-import copy
-
 import numpy as np
 
 from .analysis import AnalysisError, static_equilibrium, static_stiffness
+from .solve import handling_system  # noqa: F401 - hisnet.handling.handling_system, as before
 from .vehicle import G
 
 DEG_PER_G = 180.0 / np.pi * G  # rad per (m/s^2) -> deg per g
-
-
-def handling_system(system):
-    """``system`` with the rolled body's weight moment ``m_s g h' phi`` switched on (the roll-axis
-    model's, :mod:`hisnet.vehicle`): a shallow copy sharing the assembly, with its own mechanics
-    and, when the system has one, its own compiled kernel. Cached on ``system``; ``system`` itself
-    when it has no roll axis or is such a copy already."""
-    mech = system.mech
-    if not mech.weight_roll_coefficient or mech.roll_gravity == mech.weight_roll_coefficient:
-        return system
-    cached = getattr(system, "_handling_system", None)
-    if cached is not None:
-        return cached
-    out = copy.copy(system)
-    out.mech = copy.copy(mech)
-    out.mech.roll_gravity = mech.weight_roll_coefficient
-    out._fastest_mode = None
-    from .solve import rhs_backend
-
-    kernel = rhs_backend(system, "auto")
-    out._compiled_rhs = kernel.with_roll_gravity(mech.weight_roll_coefficient) if kernel is not None else False
-    system._handling_system = out
-    return out
 
 
 def _mech(system):

@@ -31,6 +31,7 @@ from .yamlio import (
     MarkedList,
     MarkedMap,
     deep_flow,
+    describe,
     nesting_problem,
     read_text_file,
     read_yaml,
@@ -143,23 +144,6 @@ class Circuit:
                 ]
             )
         return self.scenarios[name]
-
-
-def describe(raw) -> str:
-    """How a found YAML value is named in a message: ``a list``, ``the number 5``, ``'abc'``."""
-    if raw is None:
-        return "nothing (an empty value)"
-    if isinstance(raw, bool):
-        return f"the boolean {raw!r}"
-    if isinstance(raw, (int, float)):
-        return f"the number {raw!r}"
-    if isinstance(raw, str):
-        return repr(raw)
-    if isinstance(raw, dict):
-        return "a mapping"
-    if isinstance(raw, list):
-        return "a list"
-    return type(raw).__name__
 
 
 class _KeyMark:

@@ -29,10 +29,14 @@ from __future__ import annotations
 import re
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .results import Result, unit_factor
+from .units import unit_factor
+
+if TYPE_CHECKING:  # the faces read results; results reach a face only through Result.plot
+    from .results import Result
 
 #: panel kinds in display order: (kind, title, axis quantity)
 PANELS = (
@@ -256,7 +260,7 @@ def plot_results(
     """
     from matplotlib.figure import Figure
 
-    runs = [results] if isinstance(results, Result) else list(results)
+    runs = [results] if hasattr(results, "channels") else list(results)  # one Result, or several
     if not runs:
         raise ValueError("nothing to plot: no results")
     if angle_unit not in ("rad", "deg"):

@@ -57,6 +57,7 @@ import numpy as np
 
 from . import events
 from .smooth import ramp
+from .units import unit_factor  # noqa: F401 - hisnet.results.unit_factor, as before
 
 UNITS_BY_PREFIX = (
     ("body.roll", "rad"),
@@ -644,23 +645,6 @@ def _same_file(a: str, b: str) -> bool:
         return Path(a).resolve() == Path(b).resolve()
     except (OSError, RuntimeError):
         return a == b
-
-
-def unit_factor(from_unit: str, to_unit: str) -> float:
-    """Factor that converts a value in ``from_unit`` to ``to_unit`` (multiplicative units only).
-
-    >>> round(unit_factor("m^3/s", "l/min"), 6)
-    60000.0
-    """
-    if from_unit == to_unit:
-        return 1.0
-    from . import units
-
-    ureg = units.registry()
-    try:
-        return float(ureg.Quantity(1.0, from_unit).to(to_unit).magnitude)
-    except Exception as exc:  # pint raises several types for unknown or incompatible units
-        raise ValueError(f"cannot convert {from_unit} to {to_unit}: {exc}") from None
 
 
 def _json_default(o):

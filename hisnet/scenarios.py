@@ -59,7 +59,7 @@ Start (``start``). A run starts at ``rest`` (the default: :meth:`hisnet.assembly
 nothing moving or flowing, every node at the circuit's initial pressure) or ``steady``: at the steady
 state of the inputs just after t = 0, as the first integration segment sees them (a pulse, a flow or
 a step that begins at 0 is on; :meth:`Scenario.start_inputs`), found by
-:func:`hisnet.analysis.steady_state`. Every rate is zero there except those of the boundary states,
+:func:`hisnet.operating.steady_state`. Every rate is zero there except those of the boundary states,
 the mass that has left through each reservoir and flow source, which grow with a steady outflow from
 0; a circuit that no reservoir holds keeps the fluid mass it has at rest. A line that draws a steady
 flow before a valve closes, the classic water-hammer case::
@@ -600,7 +600,7 @@ class Scenario:
 
 
 def _describe(raw) -> str:
-    from .loader import describe
+    from .yamlio import describe
 
     return describe(raw)
 

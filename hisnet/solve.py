@@ -35,6 +35,7 @@ and the samples up to the last good step are kept.
 
 from __future__ import annotations
 
+import copy
 import logging
 import time as _time
 from dataclasses import asdict, dataclass, field
@@ -202,6 +203,27 @@ def rhs_backend(system, backend: str = "auto"):
             kernel = False
         system._compiled_rhs = kernel
     return kernel or None
+
+
+def handling_system(system):
+    """``system`` with the rolled body's weight moment ``m_s g h' phi`` switched on (the roll-axis
+    model's, :mod:`hisnet.vehicle`): a shallow copy sharing the assembly, with its own mechanics
+    and, when the system has one, its own compiled kernel. Cached on ``system``; ``system`` itself
+    when it has no roll axis or is such a copy already."""
+    mech = system.mech
+    if not mech.weight_roll_coefficient or mech.roll_gravity == mech.weight_roll_coefficient:
+        return system
+    cached = getattr(system, "_handling_system", None)
+    if cached is not None:
+        return cached
+    out = copy.copy(system)
+    out.mech = copy.copy(mech)
+    out.mech.roll_gravity = mech.weight_roll_coefficient
+    out._fastest_mode = None
+    kernel = rhs_backend(system, "auto")
+    out._compiled_rhs = kernel.with_roll_gravity(mech.weight_roll_coefficient) if kernel is not None else False
+    system._handling_system = out
+    return out
 
 
 def _warm_up_logged(system, kernel) -> None:
@@ -461,7 +483,7 @@ def integrate_scenario(system, scenario, options: SolverOptions | None = None, y
         raise SolveError(f"unknown linear solver {opts.linear_solver!r}; choose one of {', '.join(LINEAR_SOLVERS)}")
     kernel = rhs_backend(system, opts.backend)
     rhs = system.rhs if kernel is None else kernel.rhs
-    from .analysis import start_state  # the scenario's `start`: rest, or steady (a given y0 wins)
+    from .operating import start_state  # the scenario's `start`: rest, or steady (a given y0 wins)
 
     y = start_state(system, scenario, rhs) if y0 is None else np.array(y0, dtype=float)
     grid = _output_grid(scenario.end_time, scenario.output_interval)
@@ -855,7 +877,7 @@ def simulate(system, scenario, options: SolverOptions | None = None, progress=No
     """Run ``scenario`` on ``system`` and return a :class:`hisnet.results.Result`.
 
     ``scenario`` is a :class:`hisnet.scenarios.Scenario` or the name of one in the circuit file.
-    The run starts where the scenario's ``start`` says (:func:`hisnet.analysis.start_state`), or
+    The run starts where the scenario's ``start`` says (:func:`hisnet.operating.start_state`), or
     from the state ``y0`` when one is given.
     A failed or interrupted run still returns its results up to the time reached; check
     ``result.solver['status']`` (the command line turns it into an exit code).
@@ -867,8 +889,6 @@ def simulate(system, scenario, options: SolverOptions | None = None, progress=No
     if options is None:
         options = SolverOptions.from_circuit(system.circuit)
     if getattr(scenario, "lateral", None):  # a handling run: the rolled body's weight moment acts (hisnet.vehicle)
-        from .handling import handling_system
-
         system = handling_system(system)
     t, Y, stats = integrate_scenario(system, scenario, options, y0=y0, progress=progress)
     result = Result.from_states(system, scenario, t, Y, stats, options)

@@ -1835,7 +1835,7 @@ def add_parser(sub) -> None:
 
 def cmd_sweep(args) -> int:
     """``hisnet sweep``: see the module docstring for the exit codes."""
-    from .cli import EXIT_INPUT, EXIT_INTERRUPT, EXIT_OK, EXIT_SOLVER, InputError
+    from .errors import EXIT_INPUT, EXIT_INTERRUPT, EXIT_OK, EXIT_SOLVER, InputError
 
     if args.workers is not None and not 1 <= args.workers <= max(64, 4 * (os.cpu_count() or 1)):
         raise InputError(f"--workers must be from 1 to {max(64, 4 * (os.cpu_count() or 1))}")

@@ -187,3 +187,18 @@ def example_unit(dimension: str) -> str:
         "acceleration": "g_n",
         "dimensionless": "",
     }[dimension]
+
+
+def unit_factor(from_unit: str, to_unit: str) -> float:
+    """Factor that converts a value in ``from_unit`` to ``to_unit`` (multiplicative units only).
+
+    >>> round(unit_factor("m^3/s", "l/min"), 6)
+    60000.0
+    """
+    if from_unit == to_unit:
+        return 1.0
+    ureg = registry()
+    try:
+        return float(ureg.Quantity(1.0, from_unit).to(to_unit).magnitude)
+    except Exception as exc:  # pint raises several types for unknown or incompatible units
+        raise ValueError(f"cannot convert {from_unit} to {to_unit}: {exc}") from None

@@ -68,7 +68,7 @@ roll centres, for two axles) and ``h' = cg_height - h_ra``. Per unit ``a_y``:
   side: a negative roll stiffness ``-m_s g h'``, :attr:`Mechanics.weight_roll_coefficient`).
 
 The weight's moment acts in the runs that have a lateral acceleration (the roll-axis model:
-:func:`hisnet.handling.handling_system` switches it on, through :attr:`Mechanics.roll_gravity`,
+:func:`hisnet.solve.handling_system` switches it on, through :attr:`Mechanics.roll_gravity`,
 for :func:`hisnet.simulate` and for the static figures of :mod:`hisnet.handling`). Every other run,
 mode and stiffness keeps the paper's model (its eqs. 1-6: the body turns about its centre of gravity
 and no weight moment), so declaring a car's geometry changes none of them.

@@ -295,3 +295,20 @@ def _has_surrogate(text: str) -> bool:
 def _printable(text: str) -> str:
     """``text`` with lone surrogates written as ``\\ud800`` escapes."""
     return text.encode("utf-8", "backslashreplace").decode("utf-8")
+
+
+def describe(raw) -> str:
+    """How a found YAML value is named in a message: ``a list``, ``the number 5``, ``'abc'``."""
+    if raw is None:
+        return "nothing (an empty value)"
+    if isinstance(raw, bool):
+        return f"the boolean {raw!r}"
+    if isinstance(raw, (int, float)):
+        return f"the number {raw!r}"
+    if isinstance(raw, str):
+        return repr(raw)
+    if isinstance(raw, dict):
+        return "a mapping"
+    if isinstance(raw, list):
+        return "a list"
+    return type(raw).__name__
