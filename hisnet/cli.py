@@ -1385,7 +1385,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     hd.add_argument("--json", action="store_true", help="print the figures as JSON (SI units)")
     hd.set_defaults(func=cmd_handling)
-    from .sweep import add_parser as _add_sweep
+    from .studies import add_parser as _add_sweep
 
     _add_sweep(sub)
     return p

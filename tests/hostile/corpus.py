@@ -148,7 +148,8 @@ def _other_circuit_same_name(d: Path) -> list[str]:
 
 def _garbage_results_row(d: Path) -> list[str]:
     """A sweep's results.csv with a garbage row, as a crash or an editor leaves it, on resume."""
-    from hisnet.sweep import RESULTS_CSV, STUDY_JSON, _prepare_folder, load_study
+    from hisnet.studies import RESULTS_CSV, STUDY_JSON, load_study
+    from hisnet.studies.table import _prepare_folder
 
     (d / "study.yaml").write_text(
         f"circuit: {SMALL}\nscenario: roll\nparameters:\n  nodes.acc.precharge_pressure: [0.5 MPa]\n"

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import hisnet
-from hisnet import sweep
+from hisnet import studies as sweep
 from hisnet.analysis import static_stiffness
 from hisnet.cli import main
 
@@ -182,7 +182,7 @@ def test_a_dask_cluster_gives_the_table_of_local_processes(swept, study_file, tm
 
 
 def test_an_unreachable_scheduler_is_bad_input(study_file, tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr(sweep, "SCHEDULER_TIMEOUT", "1s")
+    monkeypatch.setattr(sweep.runners, "SCHEDULER_TIMEOUT", "1s")
     rc = main(["sweep", str(study_file), "--out", str(tmp_path / "x"), "--scheduler", "tcp://127.0.0.1:9"])
     assert rc == 2
     assert "cannot reach the Dask scheduler at tcp://127.0.0.1:9" in capsys.readouterr().err

@@ -9,7 +9,9 @@ from pathlib import Path
 import pytest
 
 import hisnet
-from hisnet import handling, sweep
+from hisnet import handling
+from hisnet import studies as sweep
+from hisnet.studies.variant import _figure
 
 CIRCUITS = Path(__file__).resolve().parents[2] / "circuits"
 G = 9.80665
@@ -39,7 +41,7 @@ def test_roll_gradient_figure_follows_the_one_axle_closed_form(tmp_path):
         system = hisnet.assemble(
             hisnet.loads(study.circuit_text, str(tmp_path / "halfcar.yaml"), variant.overrides(study.parameters))
         )
-        (value,) = sweep._figure(spec, None, system).values()
+        (value,) = _figure(spec, None, system).values()
         assert value == pytest.approx(handling.closed_form_gradient_one_axle(system), rel=3e-3)
         grads.append(value)
     # a higher precharge leaves more gas at the static 2 MPa (V = V0 p0/p): a softer circuit, more roll

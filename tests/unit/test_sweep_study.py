@@ -1,4 +1,4 @@
-"""Study files (hisnet.sweep): variants of a grid and of a Latin hypercube, and the errors of a bad
+"""Study files (hisnet.studies): variants of a grid and of a Latin hypercube, and the errors of a bad
 study, each with its line and YAML path. Nothing here runs a simulation."""
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from hisnet import sweep
+from hisnet import studies as sweep
 from hisnet.errors import CircuitError, SolveError, UnitError
 from hisnet.results import Result
 from hisnet.units import to_si
