@@ -1094,6 +1094,13 @@ def cmd_frf(args) -> int:
             if pk.pole_frequency_hz is not None:
                 pole = f"; pole {pk.pole_frequency_hz:.3f} Hz, zeta {pk.pole_damping_ratio:.3f}"
             print(f"    peak {pk.frequency_hz:.3f} Hz, |H| {pk.magnitude:.4g}, half-power zeta {z}{pole}")
+    if fr.converged is not None and not fr.converged.any() and not failures:
+        print(
+            "error: the harmonic balance converged at no frequency, so there is no response to report; "
+            "try a smaller --amplitude or more --harmonics, or the linear response (no --amplitude)",
+            file=sys.stderr,
+        )
+        return EXIT_SOLVER
     return _failed_writes(failures)
 
 

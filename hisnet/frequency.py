@@ -623,7 +623,10 @@ class HarmonicBalance:
         norm = self._norm(R0, Rh, w)
         for it in range(max_iter):
             Y, F, Q, ZR, ZRD, _ = smp
-            d0, dh = self._newton_step(smp, R0, Rh, mres, w)
+            try:
+                d0, dh = self._newton_step(smp, R0, Rh, mres, w)
+            except RuntimeError:  # SuperLU: a singular Newton matrix, no step to take from here
+                return st, False, it
             size = max(float(np.max(np.abs(st.harm[0]) / T)), 1e-300)
             step = 1.0
             for _ in range(10):

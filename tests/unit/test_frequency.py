@@ -230,3 +230,22 @@ def test_peaks_of_a_one_dof_oscillator():
     assert pk.half_power_damping_ratio == pytest.approx(zeta, rel=1e-2)
     H[100] = np.nan
     assert fq.find_peaks(f, H)[0].frequency_hz == pytest.approx(pk.frequency_hz, rel=1e-9)
+
+
+def test_a_harmonic_balance_that_converges_nowhere_fails_and_says_so(tmp_path, capsys, monkeypatch):
+    """A singular Newton matrix is a frequency without an answer, not a traceback; a response
+    with no frequency answered is a failure (exit 3) that says what to try, not a table of NaN
+    reported as success."""
+    from hisnet.cli import EXIT_SOLVER, main
+
+    def singular(self, *args, **kwargs):
+        raise RuntimeError("Factor is exactly singular")  # what SuperLU raises
+
+    monkeypatch.setattr(fq.HarmonicBalance, "_newton_step", singular)
+    path = tmp_path / "roll_rig.yaml"
+    path.write_text(RIG)
+    rc = main(["frf", str(path), "-o", "body.roll", "-f", "1:3:3", "--amplitude", "2 kN*m", "--harmonics", "1"])
+    captured = capsys.readouterr()
+    assert rc == EXIT_SOLVER, captured
+    assert "did not converge at 3 of 3 frequencies" in captured.out
+    assert "converged at no frequency" in captured.err and "Traceback" not in captured.err
