@@ -102,21 +102,34 @@ def test_a_non_finite_start_is_refused_before_the_first_step(system, monkeypatch
     assert len(r.time) == 1 and r.solver["t_reached"] == 0.0
 
 
+#: where the rates fail: (after which time, the run's end time, the earliest last sample: a step
+#: that fails may have started well before the time)
+FAILURES = {
+    "inside a step": (0.01, float(END), 0.0),
+    # the first evaluation past the pulse's start: scipy's Radau makes it in its constructor (the
+    # initial step's trial), outside any step; the segment before ends there
+    "as a segment starts": (0.1, 0.2, 0.1),
+}
+
+
+@pytest.mark.parametrize("where", FAILURES)
 @pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("method", ["CVODE", "Radau"])
-def test_an_exception_inside_a_step_is_a_failure_not_a_crash(system, monkeypatch, method, backend):
+def test_an_exception_in_the_rates_is_a_failure_not_a_crash(system, monkeypatch, method, backend, where):
+    t_fail, end, earliest = FAILURES[where]
+
     def hook(index, t, dy):
-        if t > 0.01:
+        if t > t_fail:
             raise FloatingPointError("overflow in a family")
         return dy
 
     _patch_rates(monkeypatch, hook)
     sc = system.circuit.scenario("roll_50kNm")
-    sc.end_time = float(END)
+    sc.end_time = end
     r = hisnet.simulate(system, sc, SolverOptions(method=method, backend=backend))
-    assert r.solver["status"] == "failed"
+    assert r.solver["status"] == "failed", r.solver
     assert "FloatingPointError: overflow in a family" in r.solver["message"]
-    assert r.time[-1] <= 0.0101 and r.solver["t_reached"] == r.time[-1]
+    assert earliest - 1e-9 <= r.time[-1] <= t_fail + 1e-4 and r.solver["t_reached"] == r.time[-1]
 
 
 def test_cli_failure_writes_the_results_up_to_the_failure(halfcar_path, tmp_path, monkeypatch):
@@ -179,23 +192,3 @@ def test_result_save_refuses_another_run(system, tmp_path):
         r.save(tmp_path)
     r.save(tmp_path, overwrite=True)
     assert Result.load(tmp_path).meta["scenario"] == "something_else"
-
-
-@pytest.mark.parametrize("method", ["CVODE", "Radau"])
-def test_an_exception_while_a_segment_starts_is_a_failure_not_a_crash(system, monkeypatch, method):
-    """The rates fail at the first evaluation of a segment past the pulse's start (the
-    integrator's initial-step trial, outside any step, for scipy's Radau): the run fails with the
-    results before."""
-
-    def hook(index, t, dy):
-        if t > 0.1:
-            raise FloatingPointError("overflow in a family")
-        return dy
-
-    _patch_rates(monkeypatch, hook)
-    sc = system.circuit.scenario("roll_50kNm")
-    sc.end_time = 0.2
-    r = hisnet.simulate(system, sc, SolverOptions(method=method, backend="numpy"))
-    assert r.solver["status"] == "failed", r.solver
-    assert "FloatingPointError: overflow in a family" in r.solver["message"]
-    assert r.time[-1] == pytest.approx(0.1) and r.solver["t_reached"] == r.time[-1]
