@@ -194,28 +194,20 @@ def hydraulic_time_scale(system, y=None) -> tuple[float, str | None]:
 
     ``dr_i/dy_i`` is the diagonal of the Jacobian over the nodes' mass states, by central
     differences of a millionth of each state's typical size, with the columns that share no row
-    stepped together (:func:`hisnet.assembly.colour_columns`): a few right-hand sides, where the
+    stepped together (:class:`hisnet.operating.GroupedJacobian`): a few right-hand sides, where the
     eigenvalues would cost a dense decomposition (10-20 ms on the half and full car). On the half
     car its inverse is within 1.7x of the largest eigenvalue's magnitude at each bulk modulus from
     1.4 GPa to 1e15 Pa."""
-    from .assembly import colour_columns
+    from .operating import GroupedJacobian
 
     if not system.n_p:
         return float("inf"), None
     y0 = system.initial_state() if y is None else np.asarray(y, dtype=float)
-    f = np.zeros(system.mech.n)
-    q = np.zeros(len(system.source_names))
     pp = np.arange(system.pp.start, system.pp.stop)
-    pattern = system.jac_sparsity().tocsc()[:, pp]
-    h = 1e-6 * np.asarray(system.layout.typical_array(), dtype=float)[pp]
-    diag = np.zeros(len(pp))
-    for group in colour_columns(pattern):
-        cols = pp[group]
-        yp, ym = y0.copy(), y0.copy()
-        yp[cols] += h[group]
-        ym[cols] -= h[group]
-        with np.errstate(all="ignore"):
-            diag[group] = (system.rhs(0.0, yp, f, q)[cols] - system.rhs(0.0, ym, f, q)[cols]) / (2.0 * h[group])
+    jac = GroupedJacobian(system, system.rhs, rel_step=1e-6, columns=pp)
+    with np.errstate(all="ignore"):
+        J = jac(y0, np.zeros(system.mech.n), np.zeros(len(system.source_names)), None)
+    diag = J.diagonal()[pp]
     rate = np.where(np.isfinite(diag), np.abs(diag), 0.0)
     k = int(np.argmax(rate))
     return (1.0 / rate[k] if rate[k] > 0 else float("inf")), system.node_names[k]

@@ -322,12 +322,12 @@ def linearise(system, y0=None, pressure_coordinates: bool = True) -> Linearisati
     h = jac.h
     Xp = x0 + np.diag(h)
     Xm = x0 - np.diag(h)
-    if pc is None:
-        names, Vp = _state_channels(system, Xp)
-        _, Vm = _state_channels(system, Xm)
-    else:
-        names, Vp = _state_channels(system, pc.state(Xp), Xp[:, system.pp])
-        _, Vm = _state_channels(system, pc.state(Xm), Xm[:, system.pp])
+
+    def channels(X):
+        return _state_channels(system, X) if pc is None else _state_channels(system, pc.state(X), X[:, system.pp])
+
+    names, Vp = channels(Xp)
+    _, Vm = channels(Xm)
     Cs = ((Vp - Vm) / (2 * h)[:, None]).T
     Cs[np.abs(Cs) < 1e-300] = 0.0
     ex = _Extra(system)

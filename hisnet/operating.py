@@ -38,18 +38,25 @@ def jacobian(system, y=None, f_ext=None, rel_step: float = 1e-6, states=None) ->
     state stepped by ``rel_step`` (one value, or one per state) times its typical size. ``states``
     (indices) restricts rows and columns to those states, e.g. the hydraulic block of a rig."""
     y0 = system.initial_state() if y is None else np.asarray(y, dtype=float)
+    return _dense_differences(system, system.rhs, y0, f_ext, rel_step, states)
+
+
+def _dense_differences(system, fun, x0, f_ext, rel_step, states=None) -> np.ndarray:
+    """Dense d(fun)/dx at ``x0`` by central differences, one column at a time, each coordinate
+    stepped by ``rel_step`` (one value, or one per coordinate) times its typical size; ``states``
+    restricts rows and columns."""
     f = np.zeros(system.mech.n) if f_ext is None else f_ext
     q = np.zeros(len(system.source_names))
     typical = system.layout.typical_array()
-    idx = np.arange(len(y0)) if states is None else np.asarray(states, dtype=int)
+    idx = np.arange(len(x0)) if states is None else np.asarray(states, dtype=int)
     J = np.empty((len(idx), len(idx)))
     steps = np.broadcast_to(np.asarray(rel_step, dtype=float), typical.shape)
     for col, j in enumerate(idx):
         h = steps[j] * typical[j]
-        yp, ym = y0.copy(), y0.copy()
-        yp[j] += h
-        ym[j] -= h
-        J[:, col] = (system.rhs(0.0, yp, f, q)[idx] - system.rhs(0.0, ym, f, q)[idx]) / (2.0 * h)
+        xp, xm = x0.copy(), x0.copy()
+        xp[j] += h
+        xm[j] -= h
+        J[:, col] = (fun(0.0, xp, f, q)[idx] - fun(0.0, xm, f, q)[idx]) / (2.0 * h)
     return J
 
 
@@ -111,11 +118,8 @@ class PressureCoordinates:
         P = sp.csr_matrix(s.jac_sparsity(), dtype=float)
         P.data[:] = 1.0
         n = s.n_states
-        geo = sp.csr_matrix((s.n_p, n))
-        extra = geo
         bs = sp.csr_matrix((np.abs(s.BS) > 0).astype(float))
-        cols = np.arange(s.mq.start, s.mq.stop)
-        extra = extra + bs @ P[s.mq] + _columns(bs, cols, n)
+        extra = bs @ P[s.mq] + _columns(bs, np.arange(s.mq.start, s.mq.stop), n)
         if len(s.spool_states):
             bx = sp.csr_matrix((np.abs(s.Bx_spool) > 0).astype(float))
             extra = extra + bx @ P[s.spool_states] + _columns(bx, s.spool_states, n)
@@ -148,35 +152,33 @@ def pressure_jacobian(system, y=None, f_ext=None, rel_step: float = 1e-6) -> np.
     stiff the fluid, where :func:`jacobian`'s quotients of the mass states carry the pressure
     recovery's round-off."""
     y0 = system.initial_state() if y is None else np.asarray(y, dtype=float)
-    f = np.zeros(system.mech.n) if f_ext is None else f_ext
-    q = np.zeros(len(system.source_names))
     pc = PressureCoordinates(system)
-    z0 = pc.coordinates(y0)
-    typical = system.layout.typical_array()
-    steps = np.broadcast_to(np.asarray(rel_step, dtype=float), typical.shape)
-    n = len(z0)
-    J = np.empty((n, n))
-    for j in range(n):
-        h = steps[j] * typical[j]
-        zp, zm = z0.copy(), z0.copy()
-        zp[j] += h
-        zm[j] -= h
-        J[:, j] = (pc.rhs(0.0, zp, f, q) - pc.rhs(0.0, zm, f, q)) / (2.0 * h)
-    return J
+    return _dense_differences(system, pc.rhs, pc.coordinates(y0), f_ext, rel_step)
 
 
 class GroupedJacobian:
-    """Central-difference d(rhs)/dy over the structural pattern, columns of one colour together."""
+    """Central-difference d(rhs)/dy over the structural pattern, columns of one colour together,
+    each stepped by ``rel_step`` of its typical size. ``columns`` (indices) differences only those
+    columns; the others are left structurally empty."""
 
-    def __init__(self, system, rhs, pattern=None):
+    def __init__(self, system, rhs, pattern=None, rel_step: float = REL_STEP, columns=None):
         pattern = sp.csc_matrix(system.jac_sparsity() if pattern is None else pattern, dtype=float)
-        pattern = (pattern + sp.identity(system.n_states, format="csc")).tocsc()
+        eye = sp.identity(system.n_states, format="csc")
+        if columns is not None:
+            keep = sp.diags(np.isin(np.arange(system.n_states), columns).astype(float))
+            pattern, eye = pattern @ keep, eye @ keep
+        pattern = (pattern + eye).tocsc()
+        if columns is not None:
+            pattern.eliminate_zeros()  # the columns left out
         pattern.sum_duplicates()
         pattern.sort_indices()
         self.pattern = pattern
-        self.groups = [np.asarray(g, dtype=int) for g in colour_columns(pattern)]
+        groups = [np.asarray(g, dtype=int) for g in colour_columns(pattern)]
+        if columns is not None:  # an empty column is in no colour: it is not differenced
+            groups = [g[np.isin(g, columns)] for g in groups]
+        self.groups = [g for g in groups if len(g)]
         self.rhs = rhs
-        self.h = REL_STEP * system.layout.typical_array()
+        self.h = rel_step * system.layout.typical_array()
         col_of = np.repeat(np.arange(pattern.shape[1]), np.diff(pattern.indptr))
         #: per colour: the data entries it fills, their rows and their columns' steps
         self.fill = []

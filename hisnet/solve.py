@@ -583,6 +583,11 @@ def integrate_scenario(system, scenario, options: SolverOptions | None = None, y
     return grid[:filled], Y[:filled], stats
 
 
+#: what a step (or an integrator's start) raises when the rates or the linear algebra fail: the
+#: run fails with the samples before, it does not crash
+_STEP_ERRORS = (ArithmeticError, ValueError, np.linalg.LinAlgError, RuntimeError)
+
+
 def _started(stats, bad, t_start, make, *args, **kwargs):
     """``make(*args, **kwargs)``, the integrator of a segment starting at ``t_start``; its first
     rates (its initial step's trial) failing as a step's would ends the run as a failure
@@ -590,7 +595,7 @@ def _started(stats, bad, t_start, make, *args, **kwargs):
     try:
         with np.errstate(all="ignore"):
             return make(*args, **kwargs)
-    except (ArithmeticError, ValueError, np.linalg.LinAlgError, RuntimeError) as exc:
+    except _STEP_ERRORS as exc:
         stats.status = "failed"
         where = f" (first non-finite rate at t = {bad['t']:.6g} s)" if bad else ""
         stats.message = f"integrator failed starting at t = {t_start:.6g} s{where} ({type(exc).__name__}: {exc})"
@@ -692,7 +697,7 @@ def _advance(solver, system, stats, Y, grid, pos, bad, failure, progress, check)
         while solver.status == "running":
             try:
                 message = solver.step()
-            except (ArithmeticError, ValueError, np.linalg.LinAlgError, RuntimeError) as exc:
+            except _STEP_ERRORS as exc:
                 stats.status = "failed"
                 what = f"{type(exc).__name__}: {exc}"
                 stats.message = failure(solver) + f"; integrator failed at t = {solver.t:.6g} s ({what})"
