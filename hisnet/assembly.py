@@ -67,11 +67,7 @@ from .fluid import CAVITY_STIFFNESS, P_ATM
 from .layout import StateLayout
 from .loader import Circuit
 from .smooth import ramp, ramp_integral, step
-from .vehicle import Mechanics
-
-#: m: smoothing width of the cylinders' end-stop contacts (see hisnet.vehicle)
-STOP_EPS = 1.0e-5
-
+from .vehicle import STOP_EPS, Mechanics, end_stop_force
 
 #: Newton iterations of the pressure recovery before a node's pressure is given up (NaN)
 NEWTON_MAX_ITER = 100
@@ -302,6 +298,8 @@ class System:
         for f in self.edge_families:
             if hasattr(f, "rest_lift") and f.n_spools:
                 y[f.x] = f.rest_lift()
+            if hasattr(f, "rest_states") and f.n_element_states:
+                y[f.states] = f.rest_states().ravel()
         p = np.full(self.n_p, self.p_static)
         self._vg_static = self._geometric_volume(y)
         V, dV = self._volume_at(p, self._vg_static)
@@ -345,9 +343,7 @@ class System:
     def end_stop_force(self, s, sd) -> np.ndarray:
         """End-stop force per corner (N, adds to the strut force) at compressions ``s``, rates ``sd``."""
         sc, vc = s[self.stop_corner], sd[self.stop_corner]
-        pb, pr = sc - self.s_bump, self.s_rebound - sc
-        f = self.k_stop * (ramp(pb, STOP_EPS) - ramp(pr, STOP_EPS))
-        f += self.c_stop * (step(pb, STOP_EPS) + step(pr, STOP_EPS)) * vc
+        f = end_stop_force(sc, vc, self.s_bump, self.s_rebound, self.k_stop, self.c_stop)
         return np.bincount(self.stop_corner, f, minlength=len(s))
 
     # -- state vector ----------------------------------------------------------------------------
@@ -367,6 +363,8 @@ class System:
         for f in self.edge_families:
             if hasattr(f, "rest_lift") and f.n_spools:
                 y[f.x] = f.rest_lift()
+            if hasattr(f, "rest_states") and f.n_element_states:
+                y[f.states] = f.rest_states().ravel()
         return y
 
     # -- masses and pressures ----------------------------------------------------------------------
@@ -665,6 +663,8 @@ class System:
                 friction_store = friction_store + f.friction_storage(y)
             if hasattr(f, "spool_energy") and f.n_spools:
                 spool = spool + np.sum(f.spool_energy(y[..., f.x], y[..., f.v]), axis=-1)
+            if hasattr(f, "stored_energy"):  # a two-port family's moving parts (a check valve's poppet)
+                spool = spool + np.sum(f.stored_energy(f.own_states(y)), axis=-1)
         pb, pr = self.end_stop_penetration(q)
         stops = np.sum(self.k_stop * (ramp_integral(pb, STOP_EPS) + ramp_integral(pr, STOP_EPS)), axis=-1)
         out = {
@@ -712,6 +712,10 @@ class System:
                 spool_damping += float(np.sum(c_tot * xv**2))
                 dp = w.p_all[f.a[f.valve]] - w.p_all[f.z[f.valve]]
                 flow_force += float(np.sum(-f.k_f * f.width * ramp(x, LIFT_EPS) * np.abs(dp) * xv))
+            if hasattr(f, "dissipation"):  # a two-port family's moving parts
+                lost, forced = f.dissipation(f.own_states(y), w.p_all[f.a] - w.p_all[f.z])
+                spool_damping += float(np.sum(lost))
+                flow_force += float(np.sum(forced))
         mech = self.mech
         sd = mech.S @ v
         vw = v[mech.wheel]

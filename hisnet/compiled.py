@@ -50,7 +50,10 @@ from __future__ import annotations
 
 import copy
 import math
+import os
+import sys
 import threading
+from pathlib import Path
 
 import numpy as np
 import scipy.sparse as sp
@@ -61,7 +64,6 @@ from .assembly import (
     NEWTON_MAX_ITER,
     NEWTON_PTOL,
     NEWTON_RTOL,
-    STOP_EPS,
     System,
     colour_columns,
     guess_floor,
@@ -69,14 +71,18 @@ from .assembly import (
 )
 from .components import EDGE_TYPES as EDGE_CLASSES
 from .components import NODE_TYPES as NODE_CLASSES
-from .components.valves import LIFT_EPS
-from .fluid import _P_GAS_FLOOR, CAVITY_BAND, P_ATM, Fluid
-from .vehicle import TYRE_EPS, Mechanics
+from .components.accumulators import gas_volume
+from .components.base import TwoPortFamily
+from .components.pipes import friction_drop, resistive_flow, segment_acceleration, unsteady_friction_rate
+from .components.valves import open_area, spool_acceleration, valve_flow
+from .fluid import P_ATM, Fluid, fluid_properties
+from .vehicle import Mechanics, end_stop_force, tyre_force
 
 FloatArray = np.ndarray
 
-#: the edge and node family types the kernel implements (by their YAML ``type``)
-EDGE_TYPES = ("pipe", "orifice", "damper_valve")
+#: the edge and node family types the kernel implements (by their YAML ``type``) besides the
+#: two-port families (:func:`two_port_families`), which it implements whatever they are
+EDGE_TYPES = ("pipe", "damper_valve")
 NODE_TYPES = ("chamber", "junction", "flow_source", "reservoir", "accumulator")
 #: sqrt of the float64 machine epsilon: the relative step of the finite-difference Jacobian
 SQRT_EPS = math.sqrt(np.finfo(float).eps)
@@ -96,8 +102,6 @@ _F8 = np.dtype(np.float64)
     F_ACC_GAMMA,
     F_ACC_INV_GAMMA,
     F_ACC_EPS,
-    F_ORI_GAIN,
-    F_ORI_DPT,
     F_VAL_BLEED,
     F_VAL_DPT,
     F_VAL_ROOT,
@@ -162,8 +166,11 @@ _F8 = np.dtype(np.float64)
     J_HSTEP,
     J_TYPICAL,
     F_T0,  # each tyre's static load where it is unilateral, -1 where bilateral (hisnet.vehicle)
+    F_FLUID,  # the fluid's constants (hisnet.fluid.Fluid.constants)
+    F_UNILATERAL,  # 1 where a tyre is unilateral, 0 where bilateral
+    F_TP_PAR,  # the two-port families' parameter rows, element by element
     _N_F,
-) = range(76)
+) = range(77)
 
 # Index parameters (ip).
 (
@@ -178,9 +185,6 @@ _F8 = np.dtype(np.float64)
     I_BX_PTR,
     I_BX_COL,
     I_ACC_NODE,
-    I_ORI_COL,
-    I_ORI_A,
-    I_ORI_Z,
     I_VAL_COL,
     I_VAL_A,
     I_VAL_Z,
@@ -212,56 +216,35 @@ _F8 = np.dtype(np.float64)
     I_GRP_COL,
     I_JAC_PTR,
     I_JAC_ROW,
+    I_TP_COL,  # two-port elements (every TwoPortFamily, in registry order): flow column
+    I_TP_A,
+    I_TP_Z,
+    I_TP_S0,  # the element's first own state
+    I_TP_PTR,  # each registered two-port family's range of elements
+    I_TP_POFF,  # each element's offset in F_TP_PAR (and the end)
     _N_I,
-) = range(46)
+) = range(49)
 
 # Float scalars, fp[F_SCALAR] block.
 (
     C_RHO_REF,
     C_P_STATIC,
-    C_BETA0,
-    C_B1,
-    C_P_REF,
-    C_RHO0,
-    C_NEG_INV_B1,
-    C_BR,
-    C_BR_RHO,
-    C_BETA0_RHO,
-    C_B1_M1,
-    C_GAS_COEFF,
-    C_AIR_N,
-    C_GAS_H_REF,
-    C_GAS_COEFF_PATM,
-    C_AIR_N_NM1,
-    C_P_VAPOUR,
-    C_CAV_ONSET,
-    C_CAV_K,
-    C_CAV_H_REF,
-    C_CAV_BAND,
-    C_GAS_FLOOR,
-    C_P_ATM,
-    C_LIFT_EPS,
-    C_STOP_EPS,
     C_POLE,
     C_GUESS_FLOOR,
     C_ROLL_GRAVITY,  # m_s g h', the rolled body's gravity moment per radian (hisnet.vehicle)
-    C_TYRE_EPS,  # the unilateral tyre's smoothing band, m (hisnet.vehicle.TYRE_EPS)
     _N_C,
-) = range(30)
+) = range(6)
 
 # Index scalars, ip[I_SCALAR] block.
 (
     K_N_DOF,
     K_N_P,
     K_N_NODES,
-    K_LIQUID,  # 0: bulk_modulus_slope 0, 1: slope 1, 2: any other slope
-    K_AIR,  # 1: entrained air
-    K_AIR_ISO,  # 1: isothermal air (polytropic index 1)
     K_N_UF_TERMS,
     K_BND_START,  # index of the first boundary state
     K_N_BND_EDGE,  # boundary states of edges (those of the flow sources follow)
     _N_K,
-) = range(10)
+) = range(7)
 
 
 class NotCompilable(Exception):
@@ -290,98 +273,24 @@ def _fs(fp, ip, k):
     return fp[ip[_N_I + 1 + k] : ip[_N_I + 2 + k]]
 
 
-def _ramp(x, eps):
-    """hisnet.smooth.ramp of one value."""
-    u = min(max(x, -eps), eps) + eps
-    return u * u / (4.0 * eps) + max(x - eps, 0.0)
-
-
-def _step(x, eps):
-    """hisnet.smooth.step of one value."""
-    return min(max((x + eps) / (2.0 * eps), 0.0), 1.0)
-
-
-def _reg_root(x, delta):
-    """hisnet.smooth.reg_root of one value."""
-    return x / (x * x + delta * delta) ** 0.25
-
-
-def _fluid_properties(p, fc, kc, need_h=True):
-    """Specific volume, dv/dp and enthalpy at pressure ``p``: Fluid.properties of one value.
-    Without ``need_h`` the enthalpy (a logarithm or a power more) is left at 0: the pressure
-    recovery's Newton iterations read v and dv only, which come out the same to the bit."""
-    liquid = kc[K_LIQUID]
-    h = 0.0
-    if liquid == 0:  # constant bulk modulus
-        e = math.exp(-(p - fc[C_P_REF]) / fc[C_BETA0])
-        v = e / fc[C_RHO0]
-        if need_h:  # as Fluid._h_liquid, without a difference of near-equal terms
-            h = fc[C_BETA0_RHO] * -math.expm1(-(p - fc[C_P_REF]) / fc[C_BETA0])
-        dv = -v / (fc[C_BETA0] + fc[C_B1] * p)
-    elif liquid == 1:  # bulk-modulus slope 1: logarithmic enthalpy
-        b = fc[C_BETA0] + fc[C_B1] * p
-        v = (b / fc[C_BR]) ** fc[C_NEG_INV_B1] / fc[C_RHO0]
-        if need_h:
-            h = fc[C_BR_RHO] * math.log1p(fc[C_B1] * (p - fc[C_P_REF]) / fc[C_BR])
-        dv = -v / b
-    else:
-        b = fc[C_BETA0] + fc[C_B1] * p
-        v = math.exp(math.log(b / fc[C_BR]) * fc[C_NEG_INV_B1]) / fc[C_RHO0]
-        dv = -v / b
-        if need_h:
-            x = math.log1p(fc[C_B1] * (p - fc[C_P_REF]) / fc[C_BR])
-            h = fc[C_BR_RHO] / fc[C_B1_M1] * math.expm1((1.0 + fc[C_NEG_INV_B1]) * x)
-    if kc[K_AIR] == 1:
-        n = fc[C_AIR_N]
-        floor = fc[C_GAS_FLOOR]
-        pg = max(p, floor)
-        law = fc[C_GAS_COEFF] * math.exp(math.log(fc[C_P_ATM] / pg) / n)
-        dlaw = -law / (n * pg)
-        d = min(p - floor, 0.0)
-        v = v + (law + dlaw * d)
-        dv = dv + dlaw
-        if need_h:
-            if kc[K_AIR_ISO] == 1:
-                h_law = fc[C_GAS_COEFF_PATM] * math.log(pg / fc[C_P_REF])
-            else:
-                h_law = fc[C_AIR_N_NM1] * (pg * law - fc[C_GAS_H_REF])
-            h = h + (h_law + law * d + 0.5 * dlaw * d * d)
-    if p < fc[C_CAV_ONSET]:
-        w = fc[C_CAV_BAND]
-        k = fc[C_CAV_K]
-        u = fc[C_P_VAPOUR] - p
-        uc = min(max(u, -w), w) + w
-        m = max(u, w)
-        v = v + k * (uc * uc / (4.0 * w) + max(u - w, 0.0))
-        dv = dv + -k * uc / (2.0 * w)
-        if need_h:
-            h = h + (fc[C_CAV_H_REF] - k * (uc**3.0 / (12.0 * w) + 0.5 * (m * m - w * w)))
-    elif need_h:
-        h = h + fc[C_CAV_H_REF]
-    return v, dv, h
-
-
-def _node_volume(i, p, vg, fp, ip, fc):
+def _node_volume(i, p, vg, fp, ip):
     """Volume and dV/dp of node ``i`` at pressure ``p`` given its geometric volume ``vg``:
     System._volume_at of one node (pipe walls, then the node's accumulator)."""
     c_wall = _fs(fp, ip, F_C_WALL)
-    V = vg + c_wall[i] * (p - fc[C_P_ATM])
+    V = vg + c_wall[i] * (p - P_ATM)
     dV = c_wall[i]
     k = _is(ip, I_ACC_OF_NODE)[i]
     if k >= 0:
-        p0 = _fs(fp, ip, F_ACC_P0)
-        v0 = _fs(fp, ip, F_ACC_V0)
-        gamma = _fs(fp, ip, F_ACC_GAMMA)
-        inv_gamma = _fs(fp, ip, F_ACC_INV_GAMMA)
-        eps = _fs(fp, ip, F_ACC_EPS)[k]
-        pg = max(p, 1.0)
-        ratio = (p0[k] / pg) ** inv_gamma[k]
-        dratio = -ratio / (gamma[k] * pg)
-        d = min(max(ratio - (1.0 - eps), 0.0), 2.0 * eps)
-        f = min(ratio - d * d / (4.0 * eps), 1.0)
-        df = (1.0 - d / (2.0 * eps)) * dratio
-        V += -(v0[k] * f)
-        dV += -(v0[k] * df)
+        vgas, dvgas = gas_volume(
+            p,
+            _fs(fp, ip, F_ACC_P0)[k],
+            _fs(fp, ip, F_ACC_V0)[k],
+            _fs(fp, ip, F_ACC_GAMMA)[k],
+            _fs(fp, ip, F_ACC_INV_GAMMA)[k],
+            _fs(fp, ip, F_ACC_EPS)[k],
+        )
+        V += -vgas
+        dV += -dvgas
     return V, dV
 
 
@@ -389,6 +298,7 @@ def _pressures(y, p_all, fp, ip):
     """Node pressures from the mass states of ``y`` into ``p_all[:n_p]``: hisnet.assembly's
     recover_pressure of each node, warm-started from the last pressures (kept in W_PGUESS)."""
     fc = _fs(fp, ip, F_SCALAR)
+    fl = _fs(fp, ip, F_FLUID)
     kc = _is(ip, I_SCALAR)
     n = kc[K_N_DOF]
     n_p = kc[K_N_P]
@@ -429,8 +339,8 @@ def _pressures(y, p_all, fp, ip):
         hi = math.inf
         ok = False
         for _ in range(NEWTON_MAX_ITER):
-            v, dv, _h = _fluid_properties(p, fc, kc, False)
-            V, dV = _node_volume(i, p, vg, fp, ip, fc)
+            v, dv, _h = fluid_properties(p, fl, False)
+            V, dV = _node_volume(i, p, vg, fp, ip)
             g = m * v - V
             if abs(g) <= eps8 * abs(V):  # g at round-off: p is as good as it gets
                 ok = True
@@ -460,16 +370,22 @@ def _pressures(y, p_all, fp, ip):
         p_all[i] = p
 
 
+def _two_port_edges(y, p_all, h_all, flows, out, fp, ip):  # pragma: no cover - a name only
+    """Stands for the loop over the two-port families' elements, which :func:`kernel_source`
+    generates for the families registered (one call of each family's law per element)."""
+    raise NotImplementedError("generated by kernel_source")
+
+
 def _rhs_kernel(y, f_ext, q_src, zr, zrd, out, fp, ip):
     """dy/dt into ``out``: System.rhs over the packed arrays (see the module docstring)."""
     fc = _fs(fp, ip, F_SCALAR)
+    fl = _fs(fp, ip, F_FLUID)
     kc = _is(ip, I_SCALAR)
     n = kc[K_N_DOF]
     n_p = kc[K_N_P]
     n_nodes = kc[K_N_NODES]
     pp = 2 * n
     rho_ref = fc[C_RHO_REF]
-    lift_eps = fc[C_LIFT_EPS]
     p_all = _fs(fp, ip, W_P)
     v_all = _fs(fp, ip, W_V)
     dv_all = _fs(fp, ip, W_DV)
@@ -482,23 +398,17 @@ def _rhs_kernel(y, f_ext, q_src, zr, zrd, out, fp, ip):
     for i in range(n_nodes - n_p):
         p_all[n_p + i] = p_fixed[i]
     for i in range(n_nodes):
-        v_all[i], dv_all[i], h_all[i] = _fluid_properties(p_all[i], fc, kc)
+        v_all[i], dv_all[i], h_all[i] = fluid_properties(p_all[i], fl, True)
 
-    # -- edge flows -------------------------------------------------------------------------------
-    col = _is(ip, I_ORI_COL)
-    a = _is(ip, I_ORI_A)
-    z = _is(ip, I_ORI_Z)
-    gain = _fs(fp, ip, F_ORI_GAIN)
-    dpt = _fs(fp, ip, F_ORI_DPT)
-    for k in range(len(col)):
-        flows[col[k]] = gain[k] * _reg_root(p_all[a[k]] - p_all[z[k]], dpt[k])
+    # -- edge flows (and the own states' rates of the two-port families) ------------------------
+    _two_port_edges(y, p_all, h_all, flows, out, fp, ip)
 
     col = _is(ip, I_RES_COL)
     a = _is(ip, I_RES_A)
     z = _is(ip, I_RES_Z)
     res = _fs(fp, ip, F_RES_R)
     for k in range(len(col)):
-        flows[col[k]] = rho_ref * (h_all[a[k]] - h_all[z[k]]) / res[k]
+        flows[col[k]] = resistive_flow(h_all[a[k]] - h_all[z[k]], rho_ref, res[k])
 
     seg_col = _is(ip, I_SEG_COL)
     seg_state = _is(ip, I_SEG_STATE)
@@ -523,9 +433,9 @@ def _rhs_kernel(y, f_ext, q_src, zr, zrd, out, fp, ip):
     for j in range(len(val_col)):
         cda[j] = 0.0
     for i in range(len(sp_valve)):
-        cda[sp_valve[i]] += cd[i] * (width[i] * _ramp(y[sp_x[i]], lift_eps))
+        cda[sp_valve[i]] += cd[i] * open_area(y[sp_x[i]], width[i])
     for j in range(len(val_col)):
-        flows[val_col[j]] = root[j] * _reg_root(p_all[a[j]] - p_all[z[j]], dpt[j]) * (bleed[j] + cda[j])
+        flows[val_col[j]] = valve_flow(p_all[a[j]] - p_all[z[j]], root[j], dpt[j], bleed[j] + cda[j])
 
     # -- the edges' own states ------------------------------------------------------------------------
     face_sigma = _fs(fp, ip, F_SP_FACE_SIGMA)
@@ -541,18 +451,10 @@ def _rhs_kernel(y, f_ext, q_src, zr, zrd, out, fp, ip):
         x = y[sp_x[i]]
         xv = y[sp_v[i]]
         dp = p_all[sp_a[i]] - p_all[sp_z[i]]
-        contact = k_c[i] * (_ramp(-x, lift_eps) - _ramp(x - x_max[i], lift_eps))
-        contact_damping = c_c[i] * (_step(-x, lift_eps) + _step(x - x_max[i], lift_eps))
-        force = (
-            face_sigma[i] * dp
-            - preload[i]
-            - k_sp[i] * x
-            - (c_sp[i] + contact_damping) * xv
-            - kf_width[i] * _ramp(x, lift_eps) * abs(dp)
-            + contact
-        )
         out[sp_x[i]] = xv
-        out[sp_v[i]] = force * inv_m[i]
+        out[sp_v[i]] = spool_acceleration(
+            dp, x, xv, face_sigma[i], preload[i], k_sp[i], c_sp[i], kf_width[i], k_c[i], c_c[i], x_max[i], inv_m[i]
+        )
 
     a = _is(ip, I_SEG_A)
     z = _is(ip, I_SEG_Z)
@@ -565,19 +467,17 @@ def _rhs_kernel(y, f_ext, q_src, zr, zrd, out, fp, ip):
     nt = kc[K_N_UF_TERMS]
     for k in range(len(seg_state)):
         q = y[seg_state[k]]
-        drop = res[k] * q
         u0 = seg_uf[k]  # first unsteady-friction state of the segment, -1 for steady friction
+        total = 0.0
         if u0 >= 0:
-            total = y[u0]
-            for t in range(1, nt):
+            for t in range(nt):
                 total += y[u0 + t]
-            drop = drop + 0.5 * res[k] * total
-        qdot = (rho_ref * (h_all[a[k]] - h_all[z[k]]) - drop) / inert[k]
+        qdot = segment_acceleration(h_all[a[k]] - h_all[z[k]], friction_drop(q, total, res[k]), rho_ref, inert[k])
         out[seg_state[k]] = qdot
         if u0 >= 0:
             r0 = nt * seg_uf_row[k]
             for t in range(nt):
-                out[u0 + t] = -uf_rate[r0 + t] * y[u0 + t] + uf_m[t] * qdot
+                out[u0 + t] = unsteady_friction_rate(y[u0 + t], qdot, uf_rate[r0 + t], uf_m[t])
 
     # -- pressure rates ---------------------------------------------------------------------------------
     net = _fs(fp, ip, W_NET)
@@ -650,16 +550,11 @@ def _rhs_kernel(y, f_ext, q_src, zr, zrd, out, fp, ip):
         s_rebound = _fs(fp, ip, F_STOP_REBOUND)
         k_stop = _fs(fp, ip, F_STOP_K)
         c_stop = _fs(fp, ip, F_STOP_C)
-        stop_eps = fc[C_STOP_EPS]
         for c in range(n_c):
             stop[c] = 0.0
         for k in range(len(stop_corner)):
             c = stop_corner[k]
-            pb = s[c] - s_bump[k]
-            pr = s_rebound[k] - s[c]
-            fk = k_stop[k] * (_ramp(pb, stop_eps) - _ramp(pr, stop_eps))
-            fk += c_stop[k] * (_step(pb, stop_eps) + _step(pr, stop_eps)) * sd[c]
-            stop[c] += fk
+            stop[c] += end_stop_force(s[c], sd[c], s_bump[k], s_rebound[k], k_stop[k], c_stop[k])
         for c in range(n_c):
             f_strut[c] += stop[c]
     gen = _fs(fp, ip, W_GEN)
@@ -676,15 +571,10 @@ def _rhs_kernel(y, f_ext, q_src, zr, zrd, out, fp, ip):
     k_t = _fs(fp, ip, F_K_T)
     c_t = _fs(fp, ip, F_C_T)
     t0 = _fs(fp, ip, F_T0)
+    unilateral = _fs(fp, ip, F_UNILATERAL)
     for c in range(n_c):
         w = wheel[c]
-        el = k_t[c] * (zr[c] - y[w])
-        dmp = c_t[c] * (zrd[c] - y[n + w])
-        if t0[c] < 0.0:
-            gen[w] += el + dmp
-        else:  # the unilateral tyre, as Mechanics.tyre_force
-            eps = k_t[c] * fc[C_TYRE_EPS]
-            gen[w] += _ramp(t0[c] + el + dmp * _step(t0[c] + el, eps), eps) - t0[c]
+        gen[w] += tyre_force(zr[c] - y[w], zrd[c] - y[n + w], k_t[c], c_t[c], t0[c], unilateral[c])
     mass = _fs(fp, ip, F_MASS)
     for j in range(n):
         out[j] = y[n + j]
@@ -756,15 +646,12 @@ def _jacobian_ordered(ycv, fcv, perm, f_ext, q_src, zr, zrd, data, rows, cols, o
         out[rows[e], cols[e]] = data[e]
 
 
-#: the functions numba compiles, callees first; the slot accessors are inlined into their callers
-#: (numba would otherwise compile them once for every slot number, a literal)
+#: the kernel's functions, callees first (``_two_port_edges`` is generated between them, see
+#: :func:`kernel_source`); the slot accessors are inlined into their callers (numba would otherwise
+#: compile them once for every slot number, a literal)
 _KERNELS = (
     "_is",
     "_fs",
-    "_ramp",
-    "_step",
-    "_reg_root",
-    "_fluid_properties",
     "_node_volume",
     "_pressures",
     "_rhs_kernel",
@@ -776,24 +663,146 @@ _INLINED = ("_is", "_fs")
 #: the kernels numba caches that a run calls first (their cache index tells whether a run compiles)
 CACHED_KERNELS = ("_rhs_ordered", "_jacobian_ordered")
 _compiled: dict = {}
+_kernel_files: dict = {}  # (two-port families, number of laws, cache folder) -> the kernel's file
 _JIT_LOCK = threading.Lock()
 
 
+def two_port_families() -> list[type]:
+    """The registered :class:`~hisnet.components.base.TwoPortFamily` classes, in registry order:
+    the kernel has a loop for each."""
+    return [cls for cls in EDGE_CLASSES.values() if issubclass(cls, TwoPortFamily)]
+
+
+def _two_port_source(families) -> str:
+    """The source of ``_two_port_edges``: one loop per two-port family, each calling its law."""
+    lines = [
+        "def _two_port_edges(y, p_all, h_all, flows, out, fp, ip):",
+        '    """The flows of the two-port families\' elements into ``flows`` and their own states\'',
+        '    rates into ``out``: each family\'s law, element by element (generated)."""',
+        "    col = _is(ip, I_TP_COL)",
+        "    a = _is(ip, I_TP_A)",
+        "    z = _is(ip, I_TP_Z)",
+        "    s0 = _is(ip, I_TP_S0)",
+        "    ptr = _is(ip, I_TP_PTR)",
+        "    poff = _is(ip, I_TP_POFF)",
+        "    par = _fs(fp, ip, F_TP_PAR)",
+    ]
+    for j, cls in enumerate(families):
+        ns = len(cls.element_states)
+        lines += [
+            f"    # {cls.type_name}: {cls.__module__}.{cls.__qualname__}",
+            f"    for k in range(ptr[{j}], ptr[{j + 1}]):",
+            "        i, e, m = a[k], z[k], s0[k]",
+            f"        s = y[m : m + {ns}]",
+            f"        ds = out[m : m + {ns}]",
+            f"        q = _law_{j}(p_all[i], p_all[e], h_all[i], h_all[e], s, ds, par[poff[k] : poff[k + 1]])",
+            "        flows[col[k]] = q",
+        ]
+    return "\n".join(lines) + "\n"
+
+
+def kernel_source() -> str:
+    """The text of the kernel module numba compiles: the kernel's functions as this module writes
+    them, the loop of every registered two-port family, and as their globals the numbers of this
+    module (written out, so that the text is the whole of what is compiled) and the laws they call
+    (imported from the file named for them, :mod:`hisnet.laws`)."""
+    import inspect
+
+    g = globals()
+    families = two_port_families()
+    bodies = [inspect.getsource(g[name]) for name in _KERNELS]
+    loops = _two_port_source(families)
+    bodies.insert(_KERNELS.index("_rhs_kernel"), loops)
+    scope: dict = {}
+    exec(compile(loops, "<two-port loops>", "exec"), scope)  # only to read the names it uses
+    names: set[str] = set(scope["_two_port_edges"].__code__.co_names)
+    for name in _KERNELS:
+        names.update(g[name].__code__.co_names)
+    numbers, imports = [], ["import math", ""]
+    for name in sorted(names):
+        if name in _KERNELS or name == "_two_port_edges" or name not in g:
+            continue
+        value = g[name]
+        if isinstance(value, (bool, int, float, np.integer, np.floating)) and not isinstance(value, type):
+            numbers.append(
+                f"{name} = {float(value)!r}" if isinstance(value, (float, np.floating)) else f"{name} = {int(value)}"
+            )
+        elif getattr(value, "__hisnet_law__", False):
+            alias = "" if value.__name__ == name else f" as {name}"
+            imports.append(f"from {value.__module__} import {value.__name__}{alias}")
+        elif name != "math":
+            raise NotCompilable(f"the kernel reads the global {name!r}, which is neither a number nor a law")
+    for j, cls in enumerate(families):
+        fn = cls.law
+        imports.append(f"from {fn.__module__} import {fn.__name__} as _law_{j}")
+    head = [
+        '"""hisnet\'s compiled kernel, generated by hisnet.compiled.kernel_source: do not edit."""',
+        "",
+        *imports[:2],
+        *sorted(imports[2:]),
+        "",
+        *numbers,
+    ]
+    return "\n".join(head) + "\n\n\n" + "\n\n".join(bodies)
+
+
+def kernel_file() -> Path:
+    """The kernel module's file in numba's cache folder (:mod:`hisnet.jitcache`), written when
+    missing. Its name holds a hash of its text and of every law's module, so that a changed law,
+    kernel or family set is a new file, compiled afresh, and never a stale cache."""
+    import hashlib
+
+    from . import laws
+
+    known = (tuple(two_port_families()), len(laws.LAWS), jitcache.configure())
+    path = _kernel_files.get(known)
+    if path is not None and path.is_file():
+        return path
+    text = kernel_source()
+    key = hashlib.sha256((text + laws.sources()).encode()).hexdigest()[:20]
+    folder = Path(jitcache.configure()) / "kernels"
+    path = folder / f"hisnet_kernel_{key}.py"
+    if not path.is_file() or path.read_text(encoding="utf-8") != text:
+        folder.mkdir(parents=True, exist_ok=True)
+        tmp = folder / f".{path.name}.{os.getpid()}.tmp"
+        tmp.write_text(text, encoding="utf-8")
+        os.replace(tmp, path)  # atomic: another process may be reading it
+    _kernel_files[known] = path
+    return path
+
+
 def _jit():
-    """The numba dispatchers of the kernel functions, made on first use. Each module-level name of
-    ``_KERNELS`` is replaced by its dispatcher, so that the compiled functions call each other."""
+    """The numba dispatchers of the kernel's functions (by name), made on first use: the kernel
+    module (:func:`kernel_file`) imported, each function of it replaced by its dispatcher, so that
+    they call each other compiled."""
     with _JIT_LOCK:
-        if not _compiled:
-            jitcache.configure()
+        path = kernel_file()
+        if path.stem not in _compiled:
+            import importlib.util
+
             import numba
 
-            g = globals()
-            for name in _KERNELS:
+            from . import laws
+
+            laws.register_with_numba()
+            spec = importlib.util.spec_from_file_location(path.stem, path)
+            module = importlib.util.module_from_spec(spec)
+            sys.modules[path.stem] = module
+            spec.loader.exec_module(module)
+            fns = {}
+            for name in _KERNELS[:2] + ("_node_volume", "_pressures", "_two_port_edges") + _KERNELS[4:]:
                 inline = "always" if name in _INLINED else "never"
                 jit = numba.njit(cache=True, fastmath=False, error_model="numpy", inline=inline)
-                _compiled[name] = jit(getattr(g[name], "py_func", g[name]))
-            g.update(_compiled)
-    return _compiled
+                fns[name] = jit(getattr(module, name))
+            vars(module).update(fns)
+            _compiled[path.stem] = fns
+        return _compiled[path.stem]
+
+
+def kernel_is_cached() -> bool:
+    """Whether numba's cache holds the kernel compiled: if not, the next run compiles it (some
+    10-15 s, once per machine, hisnet version and set of laws)."""
+    return jitcache.is_cached(kernel_file(), CACHED_KERNELS)
 
 
 # -- packing ----------------------------------------------------------------------------------------
@@ -845,6 +854,13 @@ def _refuse(system) -> str | None:
     ):
         for f in families:
             name = getattr(f, "type_name", type(f).__name__)
+            if isinstance(f, TwoPortFamily) and name in classes:
+                if type(f) is not classes[name]:
+                    return f"{kind} family {name!r} is a {type(f).__name__}, not the registered class"
+                law_fn = type(f).law
+                if not getattr(law_fn, "__hisnet_law__", False) or law_fn.__qualname__ != law_fn.__name__:
+                    return f"the law of edge family {name!r} is not a module-level hisnet.laws.law"
+                continue
             if name not in known:
                 return f"{kind} family {name!r} is not implemented by the compiled kernel"
             if type(f) is not classes.get(name):
@@ -863,45 +879,6 @@ def _refuse(system) -> str | None:
     return None
 
 
-def _pack_fluid(fl: Fluid, fc: np.ndarray, kc: np.ndarray) -> None:
-    """The fluid's constants, computed with the same operations as Fluid.properties."""
-    b1 = fl.bulk_modulus_slope
-    pr = fl.reference_pressure
-    fc[C_BETA0] = fl.bulk_modulus
-    fc[C_B1] = b1
-    fc[C_P_REF] = pr
-    fc[C_RHO0] = fl.density
-    fc[C_BETA0_RHO] = fl.bulk_modulus / fl.density
-    br = fl.bulk_modulus + b1 * pr
-    fc[C_BR] = br
-    fc[C_BR_RHO] = br / fl.density
-    if b1 == 0.0:
-        kc[K_LIQUID] = 0
-    else:
-        kc[K_LIQUID] = 1 if abs(b1 - 1.0) < 1e-9 else 2
-        fc[C_NEG_INV_B1] = -1.0 / b1
-        fc[C_B1_M1] = b1 - 1.0
-    if fl.air_fraction > 0:
-        n = fl.air_polytropic_index
-        kc[K_AIR] = 1
-        kc[K_AIR_ISO] = 1 if n == 1.0 else 0
-        fc[C_GAS_COEFF] = fl._gas_coeff
-        fc[C_AIR_N] = n
-        fc[C_GAS_COEFF_PATM] = fl._gas_coeff * P_ATM
-        if n != 1.0:
-            fc[C_AIR_N_NM1] = n / (n - 1.0)
-            fc[C_GAS_H_REF] = fl._gas_h_ref
-    fc[C_P_VAPOUR] = fl.vapour_pressure
-    fc[C_CAV_BAND] = CAVITY_BAND
-    fc[C_GAS_FLOOR] = _P_GAS_FLOOR
-    fc[C_P_ATM] = P_ATM
-    fc[C_CAV_ONSET] = fl._cavity_onset
-    fc[C_CAV_K] = fl._cavity_coeff
-    fc[C_CAV_H_REF] = fl._cavity_h_ref
-    fc[C_POLE] = liquid_pole(fl)
-    fc[C_GUESS_FLOOR] = guess_floor(fl)
-
-
 def _pack(system) -> tuple[_Pack, _Pack]:
     """Every parameter the right-hand side reads and its scratch, as packed float and index arrays
     (the Jacobian's index slots are left to CompiledRHS)."""
@@ -915,12 +892,12 @@ def _pack(system) -> tuple[_Pack, _Pack]:
     kc = np.zeros(_N_K, dtype=np.int64)
     fc[C_RHO_REF] = system.rho_ref
     fc[C_P_STATIC] = system.p_static
-    fc[C_LIFT_EPS] = LIFT_EPS
-    fc[C_STOP_EPS] = STOP_EPS
     fc[C_ROLL_GRAVITY] = mech.roll_gravity
-    fc[C_TYRE_EPS] = TYRE_EPS
-    F[F_T0] = np.where(mech.unilateral, mech.tyre_static, -1.0)
-    _pack_fluid(system.fluid, fc, kc)
+    fc[C_POLE] = liquid_pole(system.fluid)
+    fc[C_GUESS_FLOOR] = guess_floor(system.fluid)
+    F[F_FLUID] = system.fluid.constants
+    F[F_T0] = mech.tyre_static
+    F[F_UNILATERAL] = np.asarray(mech.unilateral, dtype=float)
     kc[K_N_DOF] = mech.n
     kc[K_N_P] = n_p
     kc[K_N_NODES] = n_nodes
@@ -961,7 +938,21 @@ def _pack(system) -> tuple[_Pack, _Pack]:
     F[F_ACC_INV_GAMMA] = 1.0 / np.asarray(acc["gamma"], dtype=float)
 
     # edges
-    ori = {k: [] for k in ("col", "a", "z", "gain", "dp_t")}
+    tp = {k: [] for k in ("col", "a", "z", "s0", "par")}
+    tp_ptr = [0]
+    for cls in two_port_families():  # in registry order, as the generated loops take them
+        for f in system.edge_families:
+            if type(f) is cls:
+                tp["col"] += list(range(f.cols.start, f.cols.stop))
+                tp["a"] += list(f.a)
+                tp["z"] += list(f.z)
+                tp["s0"] += [f.states.start + k * f.n_element_states for k in range(len(f))]
+                tp["par"] += list(f.par)
+        tp_ptr.append(len(tp["col"]))
+    I[I_TP_COL], I[I_TP_A], I[I_TP_Z], I[I_TP_S0] = tp["col"], tp["a"], tp["z"], tp["s0"]
+    I[I_TP_PTR] = tp_ptr
+    I[I_TP_POFF] = np.cumsum([0] + [len(r) for r in tp["par"]])
+    F[F_TP_PAR] = np.concatenate(tp["par"]) if tp["par"] else []
     val = {k: [] for k in ("col", "a", "z", "bleed", "dp_t", "root")}
     spool_keys = ("face_sigma", "preload", "k", "c", "width", "x_max", "cd", "kf_width", "k_c", "c_c", "inv_m")
     spl = {k: [] for k in ("valve", "x", "v", "a", "z") + spool_keys}
@@ -970,13 +961,9 @@ def _pack(system) -> tuple[_Pack, _Pack]:
     uf_rate, uf_m = [], None
     for f in system.edge_families:
         cols = np.arange(f.cols.start, f.cols.stop)
-        if f.type_name == "orifice":
-            ori["col"] += list(cols)
-            ori["a"] += list(f.a)
-            ori["z"] += list(f.z)
-            ori["gain"] += list(f.gain)
-            ori["dp_t"] += list(f.dp_t)
-        elif f.type_name == "damper_valve":
+        if isinstance(f, TwoPortFamily):
+            continue
+        if f.type_name == "damper_valve":
             first = len(val["col"])
             val["col"] += list(cols)
             val["a"] += list(f.a)
@@ -1016,9 +1003,6 @@ def _pack(system) -> tuple[_Pack, _Pack]:
                     raise NotCompilable("two pipe families with different unsteady-friction weights")
                 uf_m = np.asarray(f.uf_m, dtype=float)
     for slot, d, key in (
-        (I_ORI_COL, ori, "col"),
-        (I_ORI_A, ori, "a"),
-        (I_ORI_Z, ori, "z"),
         (I_VAL_COL, val, "col"),
         (I_VAL_A, val, "a"),
         (I_VAL_Z, val, "z"),
@@ -1038,7 +1022,6 @@ def _pack(system) -> tuple[_Pack, _Pack]:
         (I_SEG_UF_ROW, seg, "uf_row"),
     ):
         I[slot] = d[key]
-    F[F_ORI_GAIN], F[F_ORI_DPT] = ori["gain"], ori["dp_t"]
     F[F_VAL_BLEED], F[F_VAL_DPT], F[F_VAL_ROOT] = val["bleed"], val["dp_t"], val["root"]
     for slot, key in zip(
         (F_SP_FACE_SIGMA, F_SP_PRELOAD, F_SP_K, F_SP_C, F_SP_WIDTH, F_SP_XMAX, F_SP_CD, F_SP_KF_WIDTH, F_SP_KC),

@@ -58,11 +58,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .laws import anywhere, law
 from .params import Param, nonnegative, positive
 from .smooth import ramp_integral
 
 P_ATM = 101_325.0  # Pa
-_P_GAS_FLOOR = 1.0e3  # Pa: below this the gas volume continues linearly (see Fluid._v_gas)
+_P_GAS_FLOOR = 1.0e3  # Pa: below this the gas volume continues linearly (see gas_properties)
 #: w, Pa: width of the smooth onset of a cavity about the vapour pressure
 CAVITY_BAND = 500.0
 #: P_c, Pa: how far below the vapour pressure a node goes per liquid volume of cavity it holds
@@ -112,9 +113,118 @@ PARAMS = (
 )
 
 
+# The fluid's constants as one float vector, the ``c`` of :func:`fluid_properties`: the model
+# switches (as 0.0, 1.0, 2.0) and every coefficient the law reads, computed once per fluid.
+(
+    FC_LIQUID,  # 0: bulk_modulus_slope 0; 1: slope 1 (logarithmic enthalpy); 2: any other slope
+    FC_AIR,  # 1: entrained air
+    FC_AIR_ISO,  # 1: isothermal air (polytropic index 1)
+    FC_BETA0,
+    FC_B1,
+    FC_P_REF,
+    FC_RHO0,
+    FC_NEG_INV_B1,
+    FC_BR,
+    FC_BR_RHO,
+    FC_BETA0_RHO,
+    FC_B1_M1,
+    FC_GAS_COEFF,
+    FC_AIR_N,
+    FC_GAS_H_REF,
+    FC_GAS_COEFF_PATM,
+    FC_AIR_N_NM1,
+    FC_P_VAPOUR,
+    FC_CAV_ONSET,
+    FC_CAV_K,
+    FC_CAV_H_REF,
+    FC_N,
+) = range(22)
+
+
+@law
+def liquid_properties(p, c, need_h):
+    """The liquid's specific volume, dv/dp and enthalpy at pressure ``p`` (the module docstring's
+    closed forms), each written without a difference of near-equal terms: with a near-rigid oil
+    (1e15 Pa) ``b*v - b_r/rho`` cancels to 1e-4 J/kg, and the pipes' momentum (rho times the enthalpy
+    difference) would carry a noise of 0.2 Pa."""
+    liquid = c[FC_LIQUID]
+    if liquid == 0.0:  # constant bulk modulus
+        x = -(p - c[FC_P_REF]) / c[FC_BETA0]
+        v = np.exp(x) / c[FC_RHO0]
+        h = c[FC_BETA0_RHO] * -np.expm1(x) if need_h else 0.0 * x
+        return v, -v / (c[FC_BETA0] + c[FC_B1] * p), h
+    b = c[FC_BETA0] + c[FC_B1] * p
+    if liquid == 1.0:  # slope 1: a logarithmic enthalpy
+        v = (b / c[FC_BR]) ** c[FC_NEG_INV_B1] / c[FC_RHO0]
+        h = c[FC_BR_RHO] * np.log1p(c[FC_B1] * (p - c[FC_P_REF]) / c[FC_BR]) if need_h else 0.0 * v
+        return v, -v / b, h
+    v = np.exp(np.log(b / c[FC_BR]) * c[FC_NEG_INV_B1]) / c[FC_RHO0]
+    if need_h:
+        x = np.log1p(c[FC_B1] * (p - c[FC_P_REF]) / c[FC_BR])  # log(b/b_r)
+        h = c[FC_BR_RHO] / c[FC_B1_M1] * np.expm1((1.0 + c[FC_NEG_INV_B1]) * x)
+    else:
+        h = 0.0 * v
+    return v, -v / b, h
+
+
+@law
+def gas_properties(p, c, need_h):
+    """The entrained gas's volume, dv/dp and enthalpy per unit liquid mass: the polytropic law
+    above ``_P_GAS_FLOOR``, continued below it by its tangent (C1), so that a pressure demanded
+    below the floor meets the large, finite compliance of released gas instead of a singularity."""
+    n = c[FC_AIR_N]
+    pg = np.maximum(p, _P_GAS_FLOOR)
+    gas = c[FC_GAS_COEFF] * np.exp(np.log(P_ATM / pg) / n)
+    dgas = -gas / (n * pg)
+    d = np.minimum(p - _P_GAS_FLOOR, 0.0)  # below the floor only
+    if not need_h:
+        h = 0.0 * gas
+    elif c[FC_AIR_ISO] == 1.0:
+        h = c[FC_GAS_COEFF_PATM] * np.log(pg / c[FC_P_REF]) + gas * d + 0.5 * dgas * d * d
+    else:
+        h = c[FC_AIR_N_NM1] * (pg * gas - c[FC_GAS_H_REF]) + gas * d + 0.5 * dgas * d * d
+    return gas + dgas * d, dgas, h
+
+
+@law
+def cavity_properties(p, c):
+    """The cavity's specific volume, dv/dp and enthalpy (the module docstring): exactly 0, 0 and
+    its reference enthalpy above ``vapour_pressure + CAVITY_BAND``."""
+    w = CAVITY_BAND
+    k = c[FC_CAV_K]
+    u = c[FC_P_VAPOUR] - p
+    uc = np.minimum(np.maximum(u, -w), w) + w
+    v = k * (uc * uc / (4.0 * w) + np.maximum(u - w, 0.0))
+    dv = -k * uc / (2.0 * w)
+    h = c[FC_CAV_H_REF] - k * (uc**3 / (12.0 * w) + 0.5 * (np.maximum(u, w) ** 2 - w * w))
+    return v, dv, h
+
+
+@law
+def fluid_properties(p, c, need_h):
+    """Specific volume v (m^3/kg), dv/dp and enthalpy h (J/kg) of the fluid of constants ``c``
+    (:attr:`Fluid.constants`) at pressures ``p``: liquid, entrained gas and cavity. Without
+    ``need_h`` the enthalpy is left at 0 (the pressure recovery reads v and dv alone)."""
+    v, dv, h = liquid_properties(p, c, need_h)
+    if c[FC_AIR] == 1.0:
+        vg, dvg, hg = gas_properties(p, c, need_h)
+        v = v + vg
+        dv = dv + dvg
+        h = h + hg
+    if anywhere(p < c[FC_CAV_ONSET]):  # the cavity is exactly nothing above its onset
+        vc, dvc, hc = cavity_properties(p, c)
+        v = v + vc
+        dv = dv + dvc
+        h = h + hc
+    elif need_h:
+        h = h + c[FC_CAV_H_REF]
+    return v, dv, h
+
+
 @dataclass(frozen=True)
 class Fluid:
-    """Closed-form barotropic properties of the hydraulic fluid (all SI, absolute pressure)."""
+    """Closed-form barotropic properties of the hydraulic fluid (all SI, absolute pressure): every
+    one is :func:`fluid_properties` of :attr:`constants`."""
 
     density: float
     viscosity: float
@@ -125,155 +235,57 @@ class Fluid:
     air_polytropic_index: float = 1.4
     vapour_pressure: float = 2.0e3
 
-    # -- liquid ------------------------------------------------------------------------------
-    def _b(self, p):
-        return self.bulk_modulus + self.bulk_modulus_slope * p
-
-    def _v_liquid(self, p):
-        b1 = self.bulk_modulus_slope
-        if b1 == 0.0:
-            return np.exp(-(p - self.reference_pressure) / self.bulk_modulus) / self.density
-        return (self._b(p) / self._b(self.reference_pressure)) ** (-1.0 / b1) / self.density
-
-    def _h_liquid(self, p):
+    @functools.cached_property
+    def constants(self) -> np.ndarray:
+        """The float vector :func:`fluid_properties` reads (its ``FC_*`` entries)."""
+        c = np.zeros(FC_N)
         b1 = self.bulk_modulus_slope
         pr = self.reference_pressure
-        # each written without a difference of near-equal terms: with a near-rigid oil (1e15 Pa)
-        # ``b*v - b_r/rho`` cancels to 1e-4 J/kg, and the pipes' momentum (rho times the
-        # enthalpy difference) would carry a noise of 0.2 Pa
-        if b1 == 0.0:
-            return self.bulk_modulus / self.density * -np.expm1(-(p - pr) / self.bulk_modulus)
-        br = self._b(pr)
-        x = np.log1p(b1 * (p - pr) / br)  # log(b/b_r)
-        if abs(b1 - 1.0) < 1e-9:
-            return br / self.density * x
-        return br / self.density / (b1 - 1.0) * np.expm1((1.0 - 1.0 / b1) * x)
-
-    # -- entrained gas -----------------------------------------------------------------------
-    @functools.cached_property
-    def _gas_coeff(self) -> float:
+        br = self.bulk_modulus + b1 * pr
+        c[FC_BETA0], c[FC_B1], c[FC_P_REF], c[FC_RHO0] = self.bulk_modulus, b1, pr, self.density
+        c[FC_BETA0_RHO] = self.bulk_modulus / self.density
+        c[FC_BR], c[FC_BR_RHO] = br, br / self.density
+        if b1 != 0.0:
+            c[FC_LIQUID] = 1.0 if abs(b1 - 1.0) < 1e-9 else 2.0
+            c[FC_NEG_INV_B1], c[FC_B1_M1] = -1.0 / b1, b1 - 1.0
+        c[FC_P_VAPOUR] = self.vapour_pressure
+        c[FC_CAV_ONSET] = self.vapour_pressure + CAVITY_BAND
+        c[FC_CAV_K] = 1.0 / (self.density * CAVITY_STIFFNESS)
+        # the cavity's enthalpy is 0 at the reference pressure
+        c[FC_CAV_H_REF] = float(c[FC_CAV_K] * ramp_integral(self.vapour_pressure - pr, CAVITY_BAND))
         a = self.air_fraction
-        return a / (1.0 - a) * float(self._v_liquid(P_ATM)) if a > 0 else 0.0
+        if a > 0:
+            n = self.air_polytropic_index
+            v_atm = float(liquid_properties(P_ATM, c, False)[0])
+            c[FC_AIR], c[FC_AIR_ISO], c[FC_AIR_N] = 1.0, 1.0 if n == 1.0 else 0.0, n
+            c[FC_GAS_COEFF] = a / (1.0 - a) * v_atm
+            c[FC_GAS_COEFF_PATM] = c[FC_GAS_COEFF] * P_ATM
+            if n != 1.0:
+                c[FC_AIR_N_NM1] = n / (n - 1.0)
+                c[FC_GAS_H_REF] = pr * c[FC_GAS_COEFF] * (P_ATM / pr) ** (1.0 / n)  # p_r*v_gas(p_r)
+        c.setflags(write=False)
+        return c
 
-    def _v_gas_law(self, p):
-        return self._gas_coeff * (P_ATM / p) ** (1.0 / self.air_polytropic_index)
-
-    def _v_gas(self, p):
-        """Gas volume per unit liquid mass: the polytropic law above ``_P_GAS_FLOOR``, continued
-        below it by its tangent (C1), so that a pressure demanded below the floor meets the
-        large, finite compliance of released gas instead of a singularity."""
-        pf = _P_GAS_FLOOR
-        vf = self._v_gas_law(pf)
-        slope = -vf / (self.air_polytropic_index * pf)
-        pg = np.maximum(p, pf)
-        return np.where(p >= pf, self._v_gas_law(pg), vf + slope * (p - pf))
-
-    def _dv_gas(self, p):
-        pf = _P_GAS_FLOOR
-        pg = np.maximum(p, pf)
-        return -self._v_gas_law(pg) / (self.air_polytropic_index * pg)
-
-    def _h_gas_law(self, p):
-        n = self.air_polytropic_index
-        pr = self.reference_pressure
-        if n == 1.0:
-            return self._gas_coeff * P_ATM * np.log(p / pr)
-        return n / (n - 1.0) * (p * self._v_gas_law(p) - pr * self._v_gas_law(pr))
-
-    def _h_gas(self, p):
-        pf = _P_GAS_FLOOR
-        vf = self._v_gas_law(pf)
-        slope = -vf / (self.air_polytropic_index * pf)
-        pg = np.maximum(p, pf)
-        d = p - pf
-        return np.where(p >= pf, self._h_gas_law(pg), self._h_gas_law(pf) + vf * d + 0.5 * slope * d * d)
-
-    # -- cavities ----------------------------------------------------------------------------
-    @functools.cached_property
-    def _cavity_coeff(self) -> float:
-        return 1.0 / (self.density * CAVITY_STIFFNESS)
-
-    @functools.cached_property
-    def _cavity_onset(self) -> float:
-        return self.vapour_pressure + CAVITY_BAND
-
-    @functools.cached_property
-    def _cavity_h_ref(self) -> float:
-        return float(self._cavity_coeff * ramp_integral(self.vapour_pressure - self.reference_pressure, CAVITY_BAND))
+    def properties(self, p):
+        """Specific volume v, dv/dp and enthalpy h at pressures ``p``, in one pass (the hot path)."""
+        return fluid_properties(p, self.constants, True)
 
     def cavity_properties(self, p):
         """The cavity's specific volume, its pressure derivative and its enthalpy (see the module
         docstring), m^3/kg, m^3/(kg Pa), J/kg."""
-        w = CAVITY_BAND
-        k = self._cavity_coeff
-        u = self.vapour_pressure - p
-        uc = np.minimum(np.maximum(u, -w), w) + w  # np.clip, without its dispatch cost
-        v = k * (uc * uc / (4.0 * w) + np.maximum(u - w, 0.0))
-        dv = -k * uc / (2.0 * w)
-        h = self._cavity_h_ref - k * (uc**3 / (12.0 * w) + 0.5 * (np.maximum(u, w) ** 2 - w * w))
-        return v, dv, h
+        return cavity_properties(p, self.constants)
 
     def cavity_volume_fraction(self, p):
         """Cavity volume per unit liquid volume (at the reference density) at pressure ``p``."""
         return self.cavity_properties(p)[0] * self.density
 
-    # -- public ------------------------------------------------------------------------------
     def specific_volume(self, p):
         """v(p) = 1/rho(p), m^3/kg."""
-        v = self._v_liquid(p)
-        if self.air_fraction > 0:
-            v = v + self._v_gas(p)
-        return v + self.cavity_properties(p)[0]
+        return self.properties(p)[0]
 
     def dv_dp(self, p):
         """dv/dp, m^3/(kg Pa); negative."""
-        d = -self._v_liquid(p) / self._b(p)
-        if self.air_fraction > 0:
-            d = d + self._dv_gas(p)
-        return d + self.cavity_properties(p)[1]
-
-    def properties(self, p):
-        """Specific volume v, dv/dp and enthalpy h at pressures ``p``, in one pass (the hot path)."""
-        b1 = self.bulk_modulus_slope
-        pr = self.reference_pressure
-        if b1 == 0.0 or abs(b1 - 1.0) < 1e-9:
-            v, dv, h = self._v_liquid(p), None, self._h_liquid(p)
-            dv = -v / self._b(p)
-        else:
-            b = self.bulk_modulus + b1 * p
-            br = self.bulk_modulus + b1 * pr
-            v = np.exp(np.log(b / br) * (-1.0 / b1)) / self.density
-            dv = -v / b
-            h = br / self.density / (b1 - 1.0) * np.expm1((1.0 - 1.0 / b1) * np.log1p(b1 * (p - pr) / br))
-        if self.air_fraction > 0:
-            vg, dvg, hg = self._gas_properties(p)
-            v = v + vg
-            dv = dv + dvg
-            h = h + hg
-        near = p.size and p.min() < self._cavity_onset if isinstance(p, np.ndarray) else p < self._cavity_onset
-        if near:
-            vc, dvc, hc = self.cavity_properties(p)
-            return v + vc, dv + dvc, h + hc
-        return v, dv, h + self._cavity_h_ref
-
-    def _gas_properties(self, p):
-        """The entrained gas's v, dv/dp and h in one pass (same law and tangent continuation as
-        ``_v_gas``, ``_dv_gas``, ``_h_gas``)."""
-        n = self.air_polytropic_index
-        pg = np.maximum(p, _P_GAS_FLOOR)
-        law = self._gas_coeff * np.exp(np.log(P_ATM / pg) / n)
-        dlaw = -law / (n * pg)
-        d = np.minimum(p - _P_GAS_FLOOR, 0.0)  # below the floor only
-        if n == 1.0:
-            h_law = self._gas_coeff * P_ATM * np.log(pg / self.reference_pressure)
-        else:
-            h_law = n / (n - 1.0) * (pg * law - self._gas_h_ref)
-        return law + dlaw * d, dlaw, h_law + law * d + 0.5 * dlaw * d * d
-
-    @functools.cached_property
-    def _gas_h_ref(self) -> float:
-        pr = self.reference_pressure
-        return float(pr * self._v_gas_law(pr))
+        return self.properties(p)[1]
 
     def rho(self, p):
         """Density rho(p), kg/m^3."""
@@ -285,10 +297,7 @@ class Fluid:
 
     def enthalpy(self, p):
         """Specific enthalpy h(p) = integral of v dp from the reference pressure, J/kg."""
-        h = self._h_liquid(p)
-        if self.air_fraction > 0:
-            h = h + self._h_gas(p)
-        return h + self.cavity_properties(p)[2]
+        return self.properties(p)[2]
 
     def internal_energy(self, p):
         """Specific compression energy e(p) = h(p) - p*v(p) (up to a constant), J/kg.

@@ -9,24 +9,32 @@
 ``[-eps, eps]`` and is the quadratic ``(x + eps)**2 / (4*eps)`` inside; ``step(x, eps)`` is its
 derivative (0 below ``-eps``, 1 above ``eps``, linear between). Because both are exact outside the
 band, a quantity away from a limit is not perturbed at all.
+
+Each is a law (:mod:`hisnet.laws`): the same text serves the numpy model on arrays and the compiled
+kernel on scalars.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from .laws import law
 
+
+@law
 def reg_root(x, delta):
     """Regularised signed square root, x/(x^2+delta^2)^(1/4)."""
     return x / (x * x + delta * delta) ** 0.25
 
 
+@law
 def reg_root_derivative(x, delta):
     """d/dx of :func:`reg_root`: (x^2/2 + delta^2)/(x^2+delta^2)^(5/4)."""
     s = x * x + delta * delta
     return (0.5 * x * x + delta * delta) / s**1.25
 
 
+@law
 def ramp(x, eps):
     """C1 smooth max(x, 0), exact outside [-eps, eps]."""
     # np.minimum/np.maximum rather than np.clip: the same values, without np.clip's per-call
@@ -35,6 +43,7 @@ def ramp(x, eps):
     return u * u / (4.0 * eps) + np.maximum(x - eps, 0.0)
 
 
+@law
 def step(x, eps):
     """Derivative of :func:`ramp`: a continuous step from 0 to 1 across [-eps, eps]."""
     return np.minimum(np.maximum((x + eps) / (2.0 * eps), 0.0), 1.0)

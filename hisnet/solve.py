@@ -231,7 +231,7 @@ def _warm_up_logged(system, kernel) -> None:
     kernel (once per machine and hisnet version: some 10-15 s) rather than load it from its cache."""
     from . import compiled, jitcache
 
-    cached = jitcache.is_cached(compiled.__file__, compiled.CACHED_KERNELS)
+    cached = compiled.kernel_is_cached()
     if not cached:
         log.info(
             "compiling the right-hand side with numba: once per machine and hisnet version, some 10-15 s "

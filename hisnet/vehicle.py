@@ -84,7 +84,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from .laws import anywhere, law, where
 from .params import Group, Param, nonnegative, positive
+from .smooth import ramp, step
 
 G = 9.80665  # standard gravity, m/s^2
 # Smoothing band of the unilateral tyre's contact, in deflection: 0.1 mm, 20 N on a 200 kN/m tyre
@@ -316,6 +318,35 @@ def check_geometry(body: dict, corners: dict[str, dict]) -> list[dict]:
     return out
 
 
+#: width of the smoothing of the end stops' contact, m (hisnet.smooth.ramp: exact outside it)
+STOP_EPS = 1.0e-5
+
+
+@law
+def end_stop_force(s, sd, s_bump, s_rebound, k_stop, c_stop):
+    """The force of a cylinder's end stops on its strut (N, adds to the strut force) at strut
+    compression ``s`` and rate ``sd``: a stiff spring with damping beyond the bump travel
+    ``s_bump`` and the rebound travel ``s_rebound`` (< 0), nothing between (the module docstring)."""
+    pb = s - s_bump
+    pr = s_rebound - s
+    f = k_stop * (ramp(pb, STOP_EPS) - ramp(pr, STOP_EPS))
+    return f + c_stop * (step(pb, STOP_EPS) + step(pr, STOP_EPS)) * sd
+
+
+@law
+def tyre_force(d, d_rate, k_t, c_t, static, unilateral):
+    """A tyre's force on its wheel relative to its static load (N, up), for its deflection
+    ``d = z_r - z_w`` (m) and rate (m/s) from static: ``k_t d + c_t d'``, or where ``unilateral``
+    ``ramp(F_e + c_t d' step(F_e)) - F_0`` with ``F_e = F_0 + k_t d`` (the module docstring)."""
+    f = k_t * d + c_t * d_rate
+    lifts = unilateral > 0.0
+    if anywhere(lifts):
+        eps = k_t * TYRE_EPS
+        el = static + k_t * d
+        f = where(lifts, ramp(el + c_t * d_rate * step(el, eps), eps) - static, f)
+    return f
+
+
 class Mechanics:
     """Mass, stiffness and damping of body and wheels, and the strut kinematics ``s = S q``."""
 
@@ -392,14 +423,7 @@ class Mechanics:
         """Each tyre's force on its wheel relative to its static load (N, up), for its deflection
         ``d = z_r - z_w`` (m) and rate (m/s) from static (corners on the last axis): ``k_t d + c_t d'``,
         or for a unilateral tyre ``ramp(F_e + c_t d' step(F_e)) - F_0`` (module text)."""
-        f = self.k_t * d + self.c_t * d_rate
-        if not self.unilateral.any():
-            return f
-        from .smooth import ramp, step
-
-        eps = self.k_t * TYRE_EPS
-        el = self.tyre_static + self.k_t * d
-        return np.where(self.unilateral, ramp(el + self.c_t * d_rate * step(el, eps), eps) - self.tyre_static, f)
+        return tyre_force(d, d_rate, self.k_t, self.c_t, self.tyre_static, self.unilateral)
 
     def static_corner_loads(self, g: float | None = None) -> np.ndarray:
         """Each corner's share of the body's weight (N): the rigid body's static equilibrium on its

@@ -21,11 +21,27 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..laws import law
 from ..params import Param, nonnegative, positive
 from .base import NodeFamily, register
 
 #: 16-point Gauss-Legendre nodes and weights on [-1, 1], for the gas work inside the empty band
 _GAUSS_16 = np.polynomial.legendre.leggauss(16)
+
+
+@law
+def gas_volume(p, p0, v0, gamma, inv_gamma, eps):
+    """The gas volume V_g and dV_g/dp of an accumulator of precharge ``p0``, ``v0`` and index
+    ``gamma`` at oil pressure ``p`` (the module docstring): the adiabatic law, blended C1 into the
+    full shell over the band ``eps`` below the precharge."""
+    pg = np.maximum(p, 1.0)
+    r = (p0 / pg) ** inv_gamma
+    dr = -r / (gamma * pg)
+    # C1 blend of r into 1 over [1-eps, 1+eps]: r - d^2/(4 eps), capped at 1 above the band
+    d = np.minimum(np.maximum(r - (1.0 - eps), 0.0), 2.0 * eps)
+    f = np.minimum(r - d * d / (4.0 * eps), 1.0)
+    df = (1.0 - d / (2.0 * eps)) * dr  # d = 2 eps above the band: zero slope
+    return v0 * f, v0 * df
 
 
 @register("node", "accumulator")
@@ -117,15 +133,7 @@ class Accumulators(NodeFamily):
 
     def gas_volume(self, p):
         """Gas volume V_g(p) and dV_g/dp for the pressures ``p`` of this family's nodes."""
-        pg = np.maximum(p, 1.0)
-        r = (self.p0 / pg) ** (1.0 / self.gamma)
-        dr = -r / (self.gamma * pg)
-        eps = self.eps
-        # C1 blend of r into 1 over [1-eps, 1+eps]: r - d^2/(4 eps), capped at 1 above the band
-        d = np.minimum(np.maximum(r - (1.0 - eps), 0.0), 2.0 * eps)  # np.clip, without its dispatch cost
-        f = np.minimum(r - d * d / (4.0 * eps), 1.0)
-        df = (1.0 - d / (2.0 * eps)) * dr  # d = 2 eps above the band: zero slope
-        return self.V0 * f, self.V0 * df
+        return gas_volume(p, self.p0, self.V0, self.gamma, 1.0 / self.gamma, self.eps)
 
     def volume_terms(self, p):
         """Extra (oil) volume and its pressure derivative: -V_g(p), -dV_g/dp."""

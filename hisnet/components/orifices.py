@@ -19,9 +19,10 @@ import math
 
 import numpy as np
 
+from ..laws import law
 from ..params import Param, positive
 from ..smooth import reg_root
-from .base import EdgeFamily, register
+from .base import TwoPortFamily, register
 
 PORTS = (
     Param("from", "node", "node at the upstream port (positive flow leaves it)"),
@@ -47,8 +48,15 @@ TRANSITION_PRESSURE = positive(
 )
 
 
+@law
+def orifice(p_from, p_to, h_from, h_to, s, ds, par):
+    """The orifice's flow (its :class:`~hisnet.components.base.TwoPortFamily` law): ``par`` holds
+    Cd*A0*sqrt(2/rho) and the transition pressure."""
+    return par[0] * reg_root(p_from - p_to, par[1])
+
+
 @register("edge", "orifice")
-class Orifices(EdgeFamily):
+class Orifices(TwoPortFamily):
     """A fixed turbulent restriction."""
 
     params = PORTS + (
@@ -56,18 +64,9 @@ class Orifices(EdgeFamily):
         discharge_coefficient("discharge_coefficient", "discharge coefficient Cd"),
         TRANSITION_PRESSURE,
     )
+    law = staticmethod(orifice)
 
-    def build(self, b) -> None:
-        self.a = np.array([b.node(e["from"]) for e in self.elements], dtype=int)
-        self.z = np.array([b.node(e["to"]) for e in self.elements], dtype=int)
-        self.cols = b.add_flows(self.a, self.z, [f"edge.{n}.q" for n in self.names])
+    def parameters(self, b):
         area = math.pi * self.array("diameter") ** 2 / 4.0
-        self.gain = self.array("discharge_coefficient") * area * math.sqrt(2.0 / b.rho_ref)
-        self.dp_t = self.array("transition_pressure")
-
-    def flows(self, w):
-        return self.gain * reg_root(w.p_all[self.a] - w.p_all[self.z], self.dp_t)
-
-    def flow_dependencies(self, ycol):
-        cols = np.arange(self.cols.start, self.cols.stop)
-        return [(cols, ycol(self.a)), (cols, ycol(self.z))]
+        gain = self.array("discharge_coefficient") * area * math.sqrt(2.0 / b.rho_ref)
+        return np.column_stack([gain, self.array("transition_pressure")])

@@ -110,6 +110,7 @@ import math
 import numpy as np
 
 from ..fluid import RIGID, wall_compliance, wave_speed
+from ..laws import law
 from ..params import Param, positive
 from .base import EdgeFamily, register
 from .orifices import PORTS
@@ -167,6 +168,32 @@ def segments_for(length: float, speed: float, max_frequency: float, tolerance: f
     """
     need = math.pi * max_frequency * length / (_x_for(tolerance) * speed)
     return max(1, math.ceil(need * (1.0 - 1e-12)))
+
+
+@law
+def segment_acceleration(dh, drop, rho, inertance):
+    """dQ/dt of a segment's flow: the enthalpy difference of its ends (``rho*dh``, the pressure
+    difference of the module docstring) less its friction ``drop``, over its inertance."""
+    return (rho * dh - drop) / inertance
+
+
+@law
+def friction_drop(q, total, resistance):
+    """The friction pressure drop of a segment of flow ``q``: ``R*q`` steady, plus ``R/2`` times
+    the sum ``total`` of its unsteady-friction states (0 for steady friction)."""
+    return resistance * q + 0.5 * resistance * total
+
+
+@law
+def unsteady_friction_rate(yk, qdot, rate, weight):
+    """The rates of a segment's unsteady-friction states ``yk``: ``-n_k*yk + m_k*dQ/dt``."""
+    return -rate * yk + weight * qdot
+
+
+@law
+def resistive_flow(dh, rho, resistance):
+    """The flow through a resistive (inertia-free) pipe: the drop ``rho*dh`` over its resistance."""
+    return rho * dh / resistance
 
 
 @register("edge", "pipe")
@@ -349,7 +376,7 @@ class Pipes(EdgeFamily):
             return w.y[self.states]
         q = np.empty(len(self.seg_pipe))
         q[self.dyn_cols] = w.y[self.states]
-        q[self.res_cols] = self.rho * (w.h_all[self.res_a] - w.h_all[self.res_z]) / self.res_resistance
+        q[self.res_cols] = resistive_flow(w.h_all[self.res_a] - w.h_all[self.res_z], self.rho, self.res_resistance)
         return q
 
     def _uf(self, y):
@@ -358,19 +385,18 @@ class Pipes(EdgeFamily):
 
     def friction_drop(self, y):
         """Friction pressure drop of every segment with a flow state, Pa."""
-        q = y[self.states]
-        drop = self.resistance * q
+        total = np.zeros(len(self.a))
         if self.n_uf:
-            drop[self.uf_seg] += 0.5 * self.resistance[self.uf_seg] * self._uf(y).sum(axis=1)
-        return drop
+            total[self.uf_seg] = self._uf(y).sum(axis=1)
+        return friction_drop(y[self.states], total, self.resistance)
 
     def derivatives(self, w, dy):
         dh = w.h_all[self.a] - w.h_all[self.z]
-        qdot = (self.rho * dh - self.friction_drop(w.y)) / self.inertance
+        qdot = segment_acceleration(dh, self.friction_drop(w.y), self.rho, self.inertance)
         dy[self.states] = qdot
         if self.n_uf:
             yy = self._uf(w.y)
-            dy[self.uf] = (-self.uf_rate * yy + self.uf_m * qdot[self.uf_seg, None]).ravel()
+            dy[self.uf] = unsteady_friction_rate(yy, qdot[self.uf_seg, None], self.uf_rate, self.uf_m).ravel()
 
     def pattern(self, ycol):
         rows = np.arange(self.states.start, self.states.stop)

@@ -34,6 +34,7 @@ import math
 
 import numpy as np
 
+from ..laws import law
 from ..params import Group, Param, nonnegative, positive
 from ..smooth import ramp, reg_root, step
 from .base import EdgeFamily, register
@@ -60,6 +61,38 @@ SPOOL_PARAMS = (
 
 #: width of the smoothing of contacts and open area, m (well below any lift of interest)
 LIFT_EPS = 1.0e-6
+
+
+@law
+def spool_acceleration(dp, x, v, face_sigma, preload, k, c, kf_width, k_c, c_c, x_max, inv_m):
+    """x'' of a spool (or poppet) of lift ``x`` and rate ``v`` under the drop ``dp`` across its
+    valve: eq. (9) of the module docstring, with ``face_sigma`` its face area signed by the
+    direction it opens for, ``kf_width`` the flow-force coefficient times the port width, ``k_c``
+    and ``c_c`` the contact's stiffness and damping on seat and stop, ``inv_m`` one over its mass."""
+    contact = k_c * (ramp(-x, LIFT_EPS) - ramp(x - x_max, LIFT_EPS))
+    contact_damping = c_c * (step(-x, LIFT_EPS) + step(x - x_max, LIFT_EPS))
+    force = (
+        face_sigma * dp
+        - preload
+        - k * x
+        - (c + contact_damping) * v
+        - kf_width * ramp(x, LIFT_EPS) * np.abs(dp)
+        + contact
+    )
+    return force * inv_m
+
+
+@law
+def open_area(x, width):
+    """The open area of a port edge of ``width`` at lift ``x``, m^2: ``w*ramp(x)``."""
+    return width * ramp(x, LIFT_EPS)
+
+
+@law
+def valve_flow(dp, root, dp_t, cda):
+    """The turbulent flow through an effective area ``cda`` (Cd*A, m^2) at drop ``dp``, with
+    ``root`` = sqrt(2/rho): :mod:`hisnet.components.orifices`'s law."""
+    return root * reg_root(dp, dp_t) * cda
 
 
 @register("edge", "damper_valve")
@@ -170,16 +203,13 @@ class DamperValves(EdgeFamily):
         """Lift of each spool at rest with no pressure drop: pressed into its seat by the preload."""
         return -self.preload / (self.k + self.k_c)
 
-    def open_area(self, x):
-        return self.width * ramp(x, LIFT_EPS)
-
     def flows(self, w):
         dp = w.p_all[self.a] - w.p_all[self.z]
         cda = self.bleed_cda.copy()
         if self.n_spools:
             x = w.y[self.x]
-            cda += np.bincount(self.valve, self.cd * self.open_area(x), minlength=len(self.a))
-        return self.root * reg_root(dp, self.dp_t) * cda
+            cda += np.bincount(self.valve, self.cd * open_area(x, self.width), minlength=len(self.a))
+        return valve_flow(dp, self.root, self.dp_t, cda)
 
     def derivatives(self, w, dy):
         if not self.n_spools:
@@ -187,18 +217,22 @@ class DamperValves(EdgeFamily):
         x = w.y[self.x]
         v = w.y[self.v]
         dp = w.p_all[self._spool_a] - w.p_all[self._spool_z]
-        contact = self.k_c * (ramp(-x, LIFT_EPS) - ramp(x - self.x_max, LIFT_EPS))
-        contact_damping = self.c_c * (step(-x, LIFT_EPS) + step(x - self.x_max, LIFT_EPS))
-        force = (
-            self._face_sigma * dp
-            - self.preload
-            - self.k * x
-            - (self.c + contact_damping) * v
-            - self._kf_width * ramp(x, LIFT_EPS) * np.abs(dp)
-            + contact
+        acc = spool_acceleration(
+            dp,
+            x,
+            v,
+            self._face_sigma,
+            self.preload,
+            self.k,
+            self.c,
+            self._kf_width,
+            self.k_c,
+            self.c_c,
+            self.x_max,
+            self._inv_m,
         )
         dy[self.x] = v
-        dy[self.v] = force * self._inv_m
+        dy[self.v] = acc
 
     def pattern(self, ycol):
         if not self.n_spools:

@@ -62,6 +62,14 @@ MORE_PIPES = f"""
   line6: {{type: pipe, from: feed, to: j1, length: 1 m, {RIGID}, segments: 3, friction: none}}
   line7: {{type: pipe, from: f_bot, to: acc, length: 0.5 m, {RIGID}, model: resistive_inertive, friction: none}}
 initial:"""
+# check valves (a two-port family with states of its own): a refill from the tank with a leak,
+# and one between two chambers
+CHECK_VALVES = """
+  cv1: {type: check_valve, from: tank, to: j1, cracking_pressure: 50 kPa, spool_diameter: 6 mm,
+        port_diameter: 6 mm, max_lift: 1 mm, spring_stiffness: 5 kN/m, spool_mass: 3 g, leakage_diameter: 0.2 mm}
+  cv2: {type: check_valve, from: f_top, to: r_top, cracking_pressure: 0.4 MPa, spool_diameter: 8 mm,
+        port_diameter: 8 mm, max_lift: 1.5 mm, spring_stiffness: 20 kN/m, spool_mass: 5 g}
+initial:"""
 
 
 def tank(p_mpa: float) -> str:
@@ -95,6 +103,7 @@ CASES = {
     "mixed_bleed_only": (re.sub(r",\s*(forward|reverse): \{[^}]*\}", "", MIXED), None, None),
     "mixed_one_bleed_only": (re.sub(r",\s*forward: \{[^}]*\}", "", MIXED), None, None),
     "mixed_pipe_models": (MIXED.replace("\ninitial:", MORE_PIPES), None, None),
+    "mixed_check_valves": (MIXED.replace("\ninitial:", CHECK_VALVES), None, None),
     "resistive_between_tanks": (rig(tank(2.1), tank(2.0), "model: resistive"), "hold", 0.1),
     "resistive_to_junction": (rig(tank(2.1), CLOSED, "model: resistive"), "hold", 0.1),
     "resistive_inertive_steady": (rig(CLOSED, tank(2.0), "model: resistive_inertive, friction: steady"), "hold", 0.1),
@@ -320,7 +329,8 @@ def test_the_cases_cover_every_feature(cases):
     expected |= {"rigid wall"}
     expected |= {"valve with 0 spools", "valve with 1 spools", "valve with 2 spools", "flow source", "pitch"}
     assert expected <= seen, expected - seen
-    assert set(compiled.EDGE_TYPES) == set(EDGE_TYPES) and set(compiled.NODE_TYPES) == set(NODE_TYPES)
+    two_port = {cls.type_name for cls in compiled.two_port_families()}
+    assert set(compiled.EDGE_TYPES) | two_port == set(EDGE_TYPES) and set(compiled.NODE_TYPES) == set(NODE_TYPES)
 
 
 def test_rhs_reads_a_read_only_state_and_writes_into_out(cases):

@@ -51,6 +51,8 @@ edges:
               spring_stiffness: 20 kN/m, spool_mass: 5 g}
   p1: {type: pipe, from: src, to: mid, length: 1 m, inner_diameter: 7 mm, wall_thickness: 2 mm, wall_modulus: 210 GPa}
   p2: {type: pipe, from: mid, to: tank, length: 1 m, inner_diameter: 7 mm, wall_thickness: 2 mm, wall_modulus: 210 GPa}
+  c1: {type: check_valve, from: tank, to: mid, cracking_pressure: 50 kPa, spool_diameter: 6 mm, port_diameter: 6 mm,
+       max_lift: 1 mm, spring_stiffness: 5 kN/m, spool_mass: 3 g, leakage_diameter: 0.2 mm}
 initial: {pressure: 2 MPa}
 solver: {method: BDF}
 scenarios:
