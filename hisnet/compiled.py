@@ -701,49 +701,101 @@ def _two_port_source(families) -> str:
     return "\n".join(lines) + "\n"
 
 
-def kernel_source() -> str:
-    """The text of the kernel module numba compiles: the kernel's functions as this module writes
-    them, the loop of every registered two-port family, and as their globals the numbers of this
-    module (written out, so that the text is the whole of what is compiled) and the laws they call
-    (imported from the file named for them, :mod:`hisnet.laws`)."""
-    import inspect
+def _is_number(value) -> bool:
+    return isinstance(value, (bool, int, float, np.integer, np.floating)) and not isinstance(value, type)
 
+
+def _literal(value) -> str:
+    return repr(float(value)) if isinstance(value, (float, np.floating)) else str(int(value))
+
+
+class _Copier:
+    """Copies functions into the kernel's text: each law under a name made from its module's
+    (``hisnet_fluid__fluid_properties``), the globals it reads renamed alike and written out as
+    numbers, other copied laws, or ``math`` and ``np``. A law with a kernel form
+    (``__hisnet_kernel_form__``, :func:`hisnet.laws.anywhere`) is copied in that form."""
+
+    def __init__(self):
+        self.functions: dict[str, str] = {}  # name in the kernel -> its source, callees first
+        self.numbers: dict[str, str] = {}
+        self.modules: set[str] = set()
+
+    def law_name(self, fn) -> str:
+        return f"{fn.__module__.replace('.', '_')}__{fn.__name__}"
+
+    def copy(self, fn, name: str | None = None, mangle: bool = True) -> str:
+        """Copy ``fn`` (and what it calls) and return its name in the kernel. ``mangle``: rename its
+        globals by its module (a law); else keep their names (this module's kernel functions)."""
+        import ast
+        import inspect
+        import textwrap
+
+        name = name or self.law_name(fn)
+        if name in self.functions:
+            return name
+        self.functions[name] = ""  # reserved: a law calling itself, or called twice, is copied once
+        source_fn = getattr(fn, "__hisnet_kernel_form__", fn)
+        tree = ast.parse(textwrap.dedent(inspect.getsource(source_fn)))
+        node = tree.body[0]
+        node.decorator_list = []
+        node.name = name
+        code = source_fn.__code__
+        local = set(code.co_varnames) | set(code.co_cellvars)
+        renamed: dict[str, str] = {}
+        for used in code.co_names:
+            if used in local or used not in source_fn.__globals__:
+                continue
+            value = source_fn.__globals__[used]
+            target = f"{source_fn.__module__.replace('.', '_')}__{used}" if mangle else used
+            if _is_number(value):
+                self.numbers[target] = _literal(value)
+            elif getattr(value, "__hisnet_law__", False):
+                target = self.copy(value)
+            elif value is np or value is math:
+                target = "np" if value is np else "math"
+                self.modules.add(target)
+            elif callable(value) and value.__module__ == __name__ and not mangle:
+                continue  # a kernel function of this module: copied under its own name
+            else:
+                raise NotCompilable(
+                    f"{fn.__module__}.{fn.__name__} reads the global {used!r}, which is neither a number, "
+                    "a law, math nor np"
+                )
+            renamed[used] = target
+        for sub in ast.walk(node):
+            if isinstance(sub, ast.Name) and sub.id in renamed:
+                sub.id = renamed[sub.id]
+        text = ast.unparse(node)
+        del self.functions[name]
+        self.functions[name] = text  # after its callees, which were copied while walking it
+        return name
+
+
+def kernel_source() -> str:
+    """The text of the kernel module numba compiles: this module's kernel functions, the loop of
+    every registered two-port family and every law they call, copied from the file named for it
+    (:mod:`hisnet.laws`), each global written out as a number. The text is the whole of what is
+    compiled: it keys numba's cache (:func:`kernel_file`)."""
     g = globals()
     families = two_port_families()
-    bodies = [inspect.getsource(g[name]) for name in _KERNELS]
-    loops = _two_port_source(families)
-    bodies.insert(_KERNELS.index("_rhs_kernel"), loops)
-    scope: dict = {}
-    exec(compile(loops, "<two-port loops>", "exec"), scope)  # only to read the names it uses
-    names: set[str] = set(scope["_two_port_edges"].__code__.co_names)
-    for name in _KERNELS:
-        names.update(g[name].__code__.co_names)
-    numbers, imports = [], ["import math", ""]
-    for name in sorted(names):
-        if name in _KERNELS or name == "_two_port_edges" or name not in g:
-            continue
-        value = g[name]
-        if isinstance(value, (bool, int, float, np.integer, np.floating)) and not isinstance(value, type):
-            numbers.append(
-                f"{name} = {float(value)!r}" if isinstance(value, (float, np.floating)) else f"{name} = {int(value)}"
-            )
-        elif getattr(value, "__hisnet_law__", False):
-            alias = "" if value.__name__ == name else f" as {name}"
-            imports.append(f"from {value.__module__} import {value.__name__}{alias}")
-        elif name != "math":
-            raise NotCompilable(f"the kernel reads the global {name!r}, which is neither a number nor a law")
+    copier = _Copier()
     for j, cls in enumerate(families):
-        fn = cls.law
-        imports.append(f"from {fn.__module__} import {fn.__name__} as _law_{j}")
-    head = [
-        '"""hisnet\'s compiled kernel, generated by hisnet.compiled.kernel_source: do not edit."""',
-        "",
-        *imports[:2],
-        *sorted(imports[2:]),
-        "",
-        *numbers,
-    ]
-    return "\n".join(head) + "\n\n\n" + "\n\n".join(bodies)
+        copier.copy(cls.law, name=f"_law_{j}")
+    for name in _KERNELS[: _KERNELS.index("_rhs_kernel")]:
+        copier.copy(g[name], name=name, mangle=False)
+    scope = dict(g)
+    exec(compile(_two_port_source(families), "<two-port loops>", "exec"), scope)
+    # the generated loops read this module's slot numbers and the families' laws (_law_j)
+    for used in scope["_two_port_edges"].__code__.co_names:
+        if used in g and _is_number(g[used]):
+            copier.numbers[used] = _literal(g[used])
+    copier.functions["_two_port_edges"] = _two_port_source(families)
+    for name in _KERNELS[_KERNELS.index("_rhs_kernel") :]:
+        copier.copy(g[name], name=name, mangle=False)
+    head = ['"""hisnet\'s compiled kernel, generated by hisnet.compiled.kernel_source: do not edit."""', ""]
+    head += [f"import {m}" if m == "math" else "import numpy as np" for m in sorted(copier.modules)]
+    head += [""] + [f"{k} = {v}" for k, v in sorted(copier.numbers.items())]
+    return "\n".join(head) + "\n\n\n" + "\n\n\n".join(copier.functions.values()) + "\n"
 
 
 def kernel_file() -> Path:
@@ -759,7 +811,7 @@ def kernel_file() -> Path:
     if path is not None and path.is_file():
         return path
     text = kernel_source()
-    key = hashlib.sha256((text + laws.sources()).encode()).hexdigest()[:20]
+    key = hashlib.sha256(text.encode()).hexdigest()[:20]
     folder = Path(jitcache.configure()) / "kernels"
     path = folder / f"hisnet_kernel_{key}.py"
     if not path.is_file() or path.read_text(encoding="utf-8") != text:
@@ -779,24 +831,35 @@ def _jit():
         path = kernel_file()
         if path.stem not in _compiled:
             import importlib.util
+            import inspect
 
             import numba
 
-            from . import laws
-
-            laws.register_with_numba()
             spec = importlib.util.spec_from_file_location(path.stem, path)
             module = importlib.util.module_from_spec(spec)
             sys.modules[path.stem] = module
             spec.loader.exec_module(module)
             fns = {}
-            for name in _KERNELS[:2] + ("_node_volume", "_pressures", "_two_port_edges") + _KERNELS[4:]:
-                inline = "always" if name in _INLINED else "never"
-                jit = numba.njit(cache=True, fastmath=False, error_model="numpy", inline=inline)
-                fns[name] = jit(getattr(module, name))
+            for name, fn in list(vars(module).items()):
+                if inspect.isfunction(fn) and fn.__module__ == module.__name__:
+                    inline = "always" if name in _INLINED or _one_liner(fn) else "never"
+                    jit = numba.njit(cache=True, fastmath=False, error_model="numpy", inline=inline)
+                    fns[name] = jit(fn)
             vars(module).update(fns)
             _compiled[path.stem] = fns
         return _compiled[path.stem]
+
+
+def _one_liner(fn) -> bool:
+    """Whether ``fn``'s body is one ``return`` (after its docstring): numba inlines those into
+    their callers, which compiles faster than a function of its own."""
+    import ast
+    import inspect
+
+    body = ast.parse(inspect.getsource(fn)).body[0].body
+    if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant):
+        body = body[1:]
+    return len(body) == 1 and isinstance(body[0], ast.Return)
 
 
 def kernel_is_cached() -> bool:
