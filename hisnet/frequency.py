@@ -70,13 +70,22 @@ describing function to keep equal to the component. Newton's method is exact: wi
 averaged Jacobian ``J_0`` is the describing-function derivative, Gelb & Vander Velde,
 *Multiple-Input Describing Functions*, 1968; ``J_2`` couples a harmonic with its conjugate, which a
 turbulent orifice makes large), all harmonics solved together in one sparse LU with the mean's rows
-bordered by the fluid-mass constraint; it converges quadratically. Each frequency starts from the
-previous one's solution; a step that raises the residual is halved, and a frequency that fails is
-retried by continuation in the amplitude (from 1/32 of it, doubling). Frequencies where it still
-fails are flagged in ``FrequencyResponse.converged`` (a response that cavitates or reaches the end
-stops may have no periodic answer of few harmonics). The equivalent linear response reported is
-``(output's fundamental)/U``. ``tests/unit/test_frequency.py`` checks it against the steady state of
-sine-driven integrations (:func:`sine_response`).
+bordered by the fluid-mass constraint; it converges quadratically near the answer. Far from it
+(large amplitude: valves cracking, chambers drawn towards vacuum) the step is globalised: it is
+halved until the squared residual norm (in scaled states, the norm the Newton step descends) falls
+by the Armijo fraction, and where the Newton matrix is singular or its direction finds no decrease
+a Levenberg-Marquardt step of the same linearisation is taken instead. Each frequency starts from
+the previous one's solution (continuation along the grid); a frequency that fails is solved by
+continuation in the amplitude from rest, in steps of first 1/32 of it, each predicted by the secant
+through the last two solutions, halved on failure and lengthened by half after a quick success.
+Frequencies where it still fails are flagged in ``FrequencyResponse.converged``, with no response
+(a response that cavitates or reaches the end stops may have no periodic answer of few harmonics;
+the Newton iterations spent are in ``FrequencyResponse.iterations``). Converged is the truncated
+problem solved: the truncation error grows with the amplitude (on the test rig at 5 kN*m, 3 %
+with three harmonics, 0.3 % with five), so check a large amplitude with more harmonics. The
+equivalent linear response reported is ``(output's fundamental)/U``.
+``tests/unit/test_frequency.py`` checks it against the steady state of sine-driven integrations
+(:func:`sine_response`).
 """
 
 from __future__ import annotations
@@ -556,6 +565,16 @@ def _crossing(f, mag, level) -> float | None:
 
 
 # -- harmonic balance ------------------------------------------------------------------------------
+#: Newton steps are halved at most this many times looking for a lower residual (then Levenberg-Marquardt)
+LINE_SEARCH_CUTS = 8
+#: Levenberg-Marquardt dampings tried (each ten times the last) before a step counts as failed
+LM_TRIES = 6
+#: Newton iterations allowed to each step of the amplitude continuation
+CONTINUATION_ITERATIONS = 12
+#: the shortest amplitude step of the continuation, as a fraction of the amplitude sought
+CONTINUATION_MIN_STEP = 1e-3
+
+
 @dataclass
 class _HBState:
     mean: FloatArray  # Y_0 (n,)
@@ -606,69 +625,141 @@ class HarmonicBalance:
         ref = max(w, 1.0)
         return float(max(np.max(np.abs(R0) / self.scale), np.max(np.abs(Rh) / self.scale))) / ref
 
+    def _merit(self, R0, Rh, mres) -> float:
+        """``||r||^2`` of the residual in the scaled form the Newton step solves (the mean's rows,
+        every harmonic and its conjugate, the fluid masses relative to their initial values): the
+        Newton step is a descent direction of it, which the line search needs."""
+        T = self.scale
+        m = mres / np.maximum(np.abs(self.m0), 1e-300) if len(mres) else mres
+        return float(np.sum((R0 / T) ** 2) + 0.5 * np.sum(np.abs(Rh / T) ** 2) + np.sum(m**2) * 1e12)
+
     def solve(self, U, w, start: _HBState | None = None, tol=1e-5, max_iter=40) -> tuple[_HBState, bool, int]:
         """Newton iterations from ``start`` (default the linear response); returns (state, converged,
-        iterations). Converged: the last Newton step, in states scaled by their typical sizes, below
+        iterations). Converged: a full Newton step, in states scaled by their typical sizes, below
         ``tol`` times the fundamental (the residual itself is dominated by the stiff spool rows,
-        where a tiny error in the lift gives a large acceleration, so the step is the measure)."""
+        where a tiny error in the lift gives a large acceleration, so the step is the measure).
+
+        Globalised: each step is cut back (halved) until the squared residual norm of
+        :meth:`_merit` falls by the Armijo fraction; where the Newton matrix is singular, or the
+        Newton direction finds no decrease, a Levenberg-Marquardt step (:meth:`_lm_step`, the
+        regularised least-squares step of the same linearisation) takes its place. No decrease by
+        either is a failure (the caller shortens its continuation step)."""
         n = self.system.n_states
         T = self.scale
         if start is None:
-            b, _ = self.lin.input_vectors(self.inp, w)
-            harm = np.zeros((self.H, n), dtype=complex)
-            harm[0] = _shifted_solve(self.lin.A, 1j * w, b * U, T)
-            start = _HBState(np.zeros(n), harm)
+            start = self.linear_start(U, w)
         st = _HBState(start.mean.copy(), start.harm.copy())
         R0, Rh, mres, smp = self.residual(st, U, w)
-        norm = self._norm(R0, Rh, w)
+        phi = self._merit(R0, Rh, mres)
+        self.trace = [phi]  # the merit after each iteration (diagnostics)
+        if not np.isfinite(phi):
+            return st, False, 0
+        mu = None
         for it in range(max_iter):
-            Y, F, Q, ZR, ZRD, _ = smp
-            try:
-                d0, dh = self._newton_step(smp, R0, Rh, mres, w)
-            except RuntimeError:  # SuperLU: a singular Newton matrix, no step to take from here
-                return st, False, it
             size = max(float(np.max(np.abs(st.harm[0]) / T)), 1e-300)
-            step = 1.0
-            for _ in range(10):
-                trial = _HBState(st.mean + step * d0, st.harm + step * dh)
-                R0t, Rht, mt, smpt = self.residual(trial, U, w)
-                nt = self._norm(R0t, Rht, w)
-                if np.isfinite(nt) and nt < 2.0 * norm:
-                    break
-                step *= 0.5
-            else:
-                return st, False, it
-            st, R0, Rh, mres, smp, norm = trial, R0t, Rht, mt, smpt, nt
-            change = step * max(float(np.max(np.abs(dh) / T)), float(np.max(np.abs(d0) / T)))
+            K, r = self._newton_matrix(smp, R0, Rh, mres, w)
+            accepted = None
+            try:
+                d0, dh = self._unpack(spla.splu(K).solve(-r), n)
+            except RuntimeError:  # SuperLU: a singular Newton matrix; the least-squares step below
+                d0 = None
+            if d0 is not None and np.all(np.isfinite(d0)) and np.all(np.isfinite(dh)):
+                step = 1.0
+                for _ in range(LINE_SEARCH_CUTS):
+                    trial = _HBState(st.mean + step * d0, st.harm + step * dh)
+                    R0t, Rht, mt, smpt = self.residual(trial, U, w)
+                    pt = self._merit(R0t, Rht, mt)
+                    if np.isfinite(pt) and pt <= (1.0 - 1e-4 * step) * phi:
+                        accepted = (trial, R0t, Rht, mt, smpt, pt, step, d0, dh)
+                        break
+                    step *= 0.5
+            if accepted is None:  # Levenberg-Marquardt: raise the damping until the residual falls
+                mu = 1e-3 if mu is None else mu
+                for _ in range(LM_TRIES):
+                    try:
+                        d0, dh = self._unpack(self._lm_step(K, r, mu), n)
+                    except RuntimeError:
+                        mu *= 10.0
+                        continue
+                    trial = _HBState(st.mean + d0, st.harm + dh)
+                    R0t, Rht, mt, smpt = self.residual(trial, U, w)
+                    pt = self._merit(R0t, Rht, mt)
+                    if np.isfinite(pt) and pt < phi:
+                        accepted = (trial, R0t, Rht, mt, smpt, pt, 0.0, d0, dh)
+                        mu = max(mu / 10.0, 1e-6)
+                        break
+                    mu *= 10.0
+            if accepted is None:
+                return st, False, it + 1
+            st, R0, Rh, mres, smp, phi, step, d0, dh = accepted
+            self.trace.append(phi)
+            change = max(float(np.max(np.abs(dh) / T)), float(np.max(np.abs(d0) / T)))
             if step == 1.0 and change <= tol * size:
                 return st, True, it + 1
         return st, False, max_iter
 
-    def solve_continued(self, U, w, start: _HBState | None = None, steps: int = 5):
-        """:meth:`solve`, and when that fails, the same from ``U/2**steps`` up to ``U`` in doublings,
-        each amplitude started from the last (continuation in the amplitude)."""
-        st, ok, it = self.solve(U, w, start)
-        if ok:
-            return st, ok, it
-        total = it
-        st = None
-        for k in range(steps, -1, -1):
-            Uk = U / 2**k
-            if st is not None:
-                st = _HBState(st.mean, st.harm * 2.0)
-            st, ok, it = self.solve(Uk, w, st)
-            total += it
-            if not ok:
-                return st, False, total
-        return st, ok, total
+    def linear_start(self, U, w) -> _HBState:
+        """The linear response at rest scaled to ``U``: the first guess of the harmonic balance."""
+        n = self.system.n_states
+        b, _ = self.lin.input_vectors(self.inp, w)
+        harm = np.zeros((self.H, n), dtype=complex)
+        harm[0] = _shifted_solve(self.lin.A, 1j * w, b * U, self.scale)
+        return _HBState(np.zeros(n), harm)
 
-    def _newton_step(self, smp, R0, Rh, mres, w):
-        """The Newton step of every harmonic at once. With ``y = y0 + sum_h c_h exp(j h theta)``
-        (``c_0`` the mean, ``c_h = Y_h/2``, ``c_-h`` its conjugate) the residuals
-        ``r_h = j h omega c_h - F_h`` have the derivatives ``dr_h/dc_l = j h omega delta_hl - J_(h-l)``
-        with ``J_m = (1/M) sum_k J(y_k) exp(-j m theta_k)``: the phase-averaged Jacobian and its
-        harmonics, which couple the harmonics (and a harmonic to its conjugate). The mean's rows are
-        bordered by the closed circuits' fluid-mass constraint. Solved in scaled states."""
+    def solve_continued(self, U, w, start: _HBState | None = None, steps: int = 5, start_amplitude=None):
+        """:meth:`solve` from ``start`` (a solution at ``start_amplitude``, default ``U``: e.g. the
+        previous frequency's), and when that fails, continuation in the amplitude: from the
+        starting solution, or from rest (the linear response is the answer as the amplitude goes
+        to zero), in steps first ``U/2**steps`` long, each predicted from the last two solutions
+        (secant in the amplitude) and solved by :meth:`solve` with few iterations; a step that
+        fails is halved, one that converges quickly is lengthened by half. Returns (state,
+        converged, Newton iterations over every attempt)."""
+        total = 0
+        if start is not None:
+            Us = U if start_amplitude is None else start_amplitude
+            guess = start if Us == U else _HBState(start.mean * (U / Us) ** 2, start.harm * (U / Us))
+            st, ok, it = self.solve(U, w, guess)
+            total += it
+            if ok:
+                return st, ok, total
+        else:  # straight from the linear response: enough at small amplitude, and given few iterations
+            st, ok, it = self.solve(U, w, None, max_iter=CONTINUATION_ITERATIONS)
+            total += it
+            if ok:
+                return st, ok, total
+        # continuation from rest: (amplitude, solution) of the last two points on the path
+        path: list[tuple[float, _HBState]] = [(0.0, _HBState(np.zeros_like(st.mean), np.zeros_like(st.harm)))]
+        dU = U / 2**steps
+        while path[-1][0] < U:
+            Ua, sa = path[-1]
+            Ub = min(U, Ua + dU)
+            if Ub - Ua < U * CONTINUATION_MIN_STEP:
+                return sa, False, total
+            if len(path) == 1:
+                guess = self.linear_start(Ub, w)
+            else:
+                Up, sp_ = path[-2]
+                c = (Ub - Ua) / (Ua - Up)  # secant predictor
+                guess = _HBState(sa.mean + c * (sa.mean - sp_.mean), sa.harm + c * (sa.harm - sp_.harm))
+            st, ok, it = self.solve(Ub, w, guess, max_iter=CONTINUATION_ITERATIONS)
+            total += it
+            if ok:
+                path = [path[-1], (Ub, st)]
+                if it <= CONTINUATION_ITERATIONS // 2:
+                    dU *= 1.5
+            else:
+                dU *= 0.5
+        return path[-1][1], True, total
+
+    def _newton_matrix(self, smp, R0, Rh, mres, w):
+        """The Newton matrix of every harmonic at once and the residual it solves, in scaled
+        states. With ``y = y0 + sum_h c_h exp(j h theta)`` (``c_0`` the mean, ``c_h = Y_h/2``,
+        ``c_-h`` its conjugate) the residuals ``r_h = j h omega c_h - F_h`` have the derivatives
+        ``dr_h/dc_l = j h omega delta_hl - J_(h-l)`` with ``J_m = (1/M) sum_k J(y_k) exp(-j m
+        theta_k)``: the phase-averaged Jacobian and its harmonics, which couple the harmonics (and a
+        harmonic to its conjugate). The mean's rows are bordered by the closed circuits' fluid-mass
+        constraint (the mean of a closed circuit's mass is its initial mass: without the border its
+        direction is an exact zero eigenvalue)."""
         Y, F, Q, ZR, ZRD, _ = smp
         H, M, T = self.H, self.M, self.scale
         p = self.jac.pattern
@@ -689,7 +780,7 @@ class HarmonicBalance:
         for h in range(1, H + 1):
             r[h] = Rh[h - 1] / 2 / T
             r[-h] = np.conj(r[h])
-        rhs = np.concatenate([-r[h] for h in range(-H, H + 1)])
+        res = np.concatenate([r[h] for h in range(-H, H + 1)])
         G = self.lin.mass_gradient * T[None, :]
         k = G.shape[0]
         K = sp.bmat(blocks, format="csc")
@@ -699,24 +790,30 @@ class HarmonicBalance:
             Gb[:, H * n : (H + 1) * n] = G * scale
             Gb = Gb.tocsr()
             K = sp.bmat([[K, Gb.T], [Gb, None]], format="csc")
-            rhs = np.concatenate([rhs, -mres * scale])
-        dc = spla.splu(K.astype(complex)).solve(rhs.astype(complex))[: (2 * H + 1) * n].reshape(2 * H + 1, n)
+            res = np.concatenate([res, mres * scale])
+        return K.astype(complex).tocsc(), res.astype(complex)
+
+    def _unpack(self, dc, n):
+        H, T = self.H, self.scale
+        dc = dc[: (2 * H + 1) * n].reshape(2 * H + 1, n)
         d0 = dc[H].real * T
         dh = np.array([2 * dc[H + h] * T for h in range(1, H + 1)])
         return d0, dh
 
-    def _mean_step(self, Jbar, R0, mres) -> FloatArray:
-        """Newton step of the mean: ``<J> d = -R0`` with the closed circuits' fluid masses brought
-        back to their initial values (``G d = -mass residual``), in scaled states."""
-        T = self.scale
-        Js = (sp.diags(1.0 / T) @ Jbar @ sp.diags(T)).tocsc()
-        G = self.lin.mass_gradient * T[None, :]
-        k = G.shape[0]
-        if k == 0:
-            return spla.splu(Js).solve(-R0 / T) * T
-        scale = np.max(np.abs(Js.data)) / max(np.max(np.abs(G)), 1e-300)
-        K = sp.bmat([[Js, sp.csr_matrix(G * scale).T], [sp.csr_matrix(G * scale), None]], format="csc")
-        return spla.splu(K).solve(np.concatenate([-R0 / T, -mres * scale]))[: len(T)] * T
+    def _lm_step(self, K, r, mu):
+        """The Levenberg-Marquardt step ``(K^H K + mu*diag(K^H K)) d = -K^H r``: a regularised
+        least-squares step that exists where ``K`` is singular and shortens towards steepest
+        descent as ``mu`` grows."""
+        KH = K.conj().T.tocsc()
+        N = (KH @ K).tocsc()
+        dg = np.abs(N.diagonal())
+        dg = np.where(dg > 0, dg, max(float(dg.max()), 1.0))
+        return spla.splu((N + sp.diags(mu * dg)).tocsc()).solve(-(KH @ r))
+
+    def _newton_step(self, smp, R0, Rh, mres, w):
+        """The (undamped) Newton step ``(d_mean, d_harmonics)`` of :meth:`_newton_matrix`."""
+        K, r = self._newton_matrix(smp, R0, Rh, mres, w)
+        return self._unpack(spla.splu(K).solve(-r), self.system.n_states)
 
     def outputs(self, st: _HBState, U, w, names: list[str]) -> FloatArray:
         """The fundamental of each output (complex) over ``U``."""
@@ -751,6 +848,7 @@ class FrequencyResponse:
     H: FloatArray  # (n_freq, n_out) complex
     amplitude: float | None = None  # None: the linearisation at rest
     converged: FloatArray | None = None  # per frequency, harmonic balance only (H is NaN where False)
+    iterations: FloatArray | None = None  # per frequency, harmonic balance only: Newton iterations, every attempt
     peaks: dict = field(default_factory=dict)
 
     @property
@@ -786,6 +884,7 @@ class FrequencyResponse:
             "basis": self.basis,
             "frequencies_hz": [float(f) for f in self.frequencies_hz],
             "converged": None if self.converged is None else [bool(c) for c in self.converged],
+            "newton_iterations": None if self.iterations is None else [int(k) for k in self.iterations],
             "outputs": {
                 name: {
                     "unit": self.unit_of(name),
@@ -884,6 +983,7 @@ def frequency_response(
     converged = None
     if amplitude is None:
         H = linear_response(lin, [inp], freqs)[:, idx, 0]
+        iterations = None
     else:
         if not (amplitude > 0 and math.isfinite(amplitude)):
             raise ValueError(f"the amplitude must be positive and finite, got {amplitude}")
@@ -892,18 +992,21 @@ def frequency_response(
         hb = HarmonicBalance(lin, inp, harmonics)
         H = np.empty((len(freqs), len(names)), dtype=complex)
         converged = np.zeros(len(freqs), dtype=bool)
+        iterations = np.zeros(len(freqs), dtype=int)
         st = None
         for i, fhz in enumerate(freqs):
             w = 2 * np.pi * fhz
             if w <= 0:
                 raise ValueError("the harmonic balance needs frequencies above zero")
+            # continuation along the grid: the previous frequency's answer is the first guess
             guess = st if st is not None and converged[i - 1] else None
-            st_i, ok, _ = hb.solve_continued(amplitude, w, guess)
+            st_i, ok, iterations[i] = hb.solve_continued(amplitude, w, guess)
             converged[i] = ok
             st = st_i
             # a frequency without a periodic answer has no response to report
             H[i] = hb.outputs(st_i, amplitude, w, names) if ok else np.nan
     fr = FrequencyResponse(system.circuit.name, input, inp.unit, names, units, freqs, H, amplitude, converged)
+    fr.iterations = iterations
     for k, nm in enumerate(names):
         fr.peaks[nm] = find_peaks(freqs, H[:, k], lin if amplitude is None else None)
         if amplitude is None:

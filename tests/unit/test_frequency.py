@@ -185,6 +185,47 @@ def test_harmonic_balance_equals_the_sine_transient_at_large_amplitude(rig, lin)
     assert err[3] < 0.005
 
 
+def test_harmonic_balance_converges_where_the_chambers_cavitate(rig, lin):
+    """At 5 kN*m the expanding chambers are drawn down towards vacuum (the pressure's second
+    harmonic is some 40 % of its fundamental) and plain Newton from the linear response stalls; the
+    line-searched Newton with continuation in the amplitude converges, to the steady fundamental
+    of the sine-driven integration within 4 % and 2 degrees with three harmonics (0.3 % with five:
+    the rest is the truncation), far from the linear response."""
+    f, U = 2.0, 5e3
+    tr = fq.sine_response(rig, "roll_moment", U, f, ["body.roll"], settle_time=3.0)[0]
+    H_lin = fq.linear_response(lin, [fq.inputs(rig)["roll_moment"]], [f])[0, lin.outputs.index("body.roll"), 0]
+    assert abs(tr - H_lin) > 0.1 * abs(H_lin)
+    fr = fq.frequency_response(rig, "roll_moment", ["body.roll"], [f], U, 3, lin=lin)
+    assert fr.converged.all() and fr.iterations[0] > 0
+    h = fr.H[0, 0]
+    assert abs(abs(h) - abs(tr)) < 0.04 * abs(tr)
+    assert abs(np.degrees(np.angle(h / tr))) < 2.0
+
+
+def test_newton_is_line_searched_and_the_continuation_adapts_its_step(rig, lin):
+    """Each accepted Newton iteration lowers the squared residual norm (the merit the line search
+    holds), and a continuation step that fails is halved rather than ending the continuation."""
+    hb = fq.HarmonicBalance(lin, fq.inputs(rig)["roll_moment"], 1)
+    w = 2 * np.pi * 2.0
+    st, ok, it = hb.solve(1e3, w)
+    assert ok and all(b < a for a, b in zip(hb.trace, hb.trace[1:]))
+    calls = []
+    real = hb.solve
+
+    def flaky(U, w, start=None, tol=1e-5, max_iter=40):
+        calls.append(U)
+        if len(calls) in (1, 3):  # the direct attempt, and the second continuation step
+            return start if start is not None else hb.linear_start(U, w), False, 1
+        return real(U, w, start, tol, max_iter)
+
+    hb.solve = flaky
+    st2, ok2, _ = hb.solve_continued(1e3, w, steps=2)
+    assert ok2
+    assert calls[3] - calls[1] == pytest.approx((calls[2] - calls[1]) / 2)  # the failed step, halved
+    assert calls[-1] == 1e3
+    np.testing.assert_allclose(st2.harm, st.harm, rtol=1e-4, atol=1e-8 * np.max(np.abs(st.harm)))
+
+
 def test_response_files_carry_units(rig, lin, tmp_path):
     fr = fq.frequency_response(rig, "roll_moment", ["body.roll", "node.j1.p"], fq.frequency_grid(0.5, 10, 30), lin=lin)
     fr.to_csv(tmp_path / "h.csv")
@@ -233,15 +274,20 @@ def test_peaks_of_a_one_dof_oscillator():
 
 
 def test_a_harmonic_balance_that_converges_nowhere_fails_and_says_so(tmp_path, capsys, monkeypatch):
-    """A singular Newton matrix is a frequency without an answer, not a traceback; a response
-    with no frequency answered is a failure (exit 3) that says what to try, not a table of NaN
-    reported as success."""
+    """A residual without a finite value (no periodic answer to find) is a frequency without an
+    answer, not a traceback, even after the continuation in the amplitude; a response with no
+    frequency answered is a failure (exit 3) that says what to try, not a table of NaN reported as
+    success. (A singular Newton matrix is not a failure by itself: a least-squares step takes its
+    place.)"""
     from hisnet.cli import EXIT_SOLVER, main
 
-    def singular(self, *args, **kwargs):
-        raise RuntimeError("Factor is exactly singular")  # what SuperLU raises
+    real = fq.HarmonicBalance.residual
 
-    monkeypatch.setattr(fq.HarmonicBalance, "_newton_step", singular)
+    def nowhere(self, *args, **kwargs):
+        R0, Rh, mass, smp = real(self, *args, **kwargs)
+        return R0 * np.nan, Rh, mass, smp
+
+    monkeypatch.setattr(fq.HarmonicBalance, "residual", nowhere)
     path = tmp_path / "roll_rig.yaml"
     path.write_text(RIG)
     rc = main(["frf", str(path), "-o", "body.roll", "-f", "1:3:3", "--amplitude", "2 kN*m", "--harmonics", "1"])
