@@ -206,7 +206,7 @@ scenarios:
       rear_right: {kind: ramp, height: 3 cm, start: 0.1 s, duration: 0.3 s}
       front_right: {kind: ramp, height: -3 cm, start: 0.1 s, duration: 0.3 s}
       rear_left: {kind: ramp, height: -3 cm, start: 0.1 s, duration: 0.3 s}
-  # Ride on random roads to ISO 8608 (hisnet/roads.py): 60 s at 20 m/s (1.2 km) on a 1.5 km road, so
+  # Ride on random roads to ISO 8608 (hisnet/input/roads.py): 60 s at 20 m/s (1.2 km) on a 1.5 km road, so
   # no stretch repeats; the two wheel paths have the exponential coherence over the car's 1.5 m track.
   # 2 ms output: ISO 2631-1's weightings reach 80 Hz, below the 250 Hz Nyquist frequency. The driver's
   # seat is 0.4 m ahead of the centre of gravity and 0.35 m to its left (a left-hand-drive car).

@@ -147,7 +147,7 @@ initial:
   pressure: 2.0 MPa                # [T2] the paper's mean operating pressure
 
 solver:
-  method: CVODE                    # BDF held to order 2: A-stable, not held back by the lightly damped line modes (hisnet/solve.py)
+  method: CVODE                    # BDF held to order 2: A-stable, not held back by the lightly damped line modes (hisnet/run/solve.py)
   rtol: 1.0e-4
   atol_scale: 1.0e-4
 

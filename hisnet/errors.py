@@ -189,7 +189,7 @@ def _caller_stacklevel() -> int:
 def warn_issues(issues, during_run: bool = False) -> None:
     """Issue each warning :class:`Issue` of ``issues`` through :func:`warnings.warn`, with its class
     (see :data:`WARNING_CLASSES`), pointing at the user's code. The command line prints the same
-    issues itself and silences these (see ``hisnet.cli``)."""
+    issues itself and silences these (see ``hisnet.faces.cli``)."""
     import warnings
 
     level = _caller_stacklevel()

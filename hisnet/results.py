@@ -26,11 +26,11 @@ metadata.
 
 ``meta`` holds: ``circuit`` (the circuit file as given), ``circuit_sha256`` (of its text),
 ``circuit_name``, ``scenario``, ``scenario_settings`` (``end_time``, ``output_interval``, s; ``start``:
-``rest``, ``steady`` or ``y0``, a state given to :func:`~hisnet.solve.simulate`),
+``rest``, ``steady`` or ``y0``, a state given to :func:`~hisnet.run.solve.simulate`),
 ``hisnet_version``, ``solver_settings`` (``method``, ``rtol``, ``atol_scale``, ``max_step``, ``max_order``,
 ``backend``, ``linear_solver``, ``steps_per_cycle``),
 ``n_states``, ``node_types`` (node name -> YAML type), ``corners``, ``warnings`` (the circuit's
-warnings, then the run's hard-physics events: :mod:`hisnet.events`), ``events`` (those events as
+warnings, then the run's hard-physics events: :mod:`hisnet.run.events`), ``events`` (those events as
 data: ``kind``, ``path``, ``time``, ``message``), ``created`` (UTC, ISO 8601) and ``run_id``.
 
 A channel in other units, and channels by pattern::
@@ -55,9 +55,9 @@ from pathlib import Path
 
 import numpy as np
 
-from . import events
-from .smooth import ramp
-from .units import unit_factor  # noqa: F401 - hisnet.results.unit_factor, as before
+from hisnet.input.units import unit_factor  # noqa: F401 - hisnet.results.unit_factor, as before
+from hisnet.physics.smooth import ramp
+from hisnet.run import events
 
 UNITS_BY_PREFIX = (
     ("body.roll", "rad"),
@@ -229,8 +229,8 @@ class Result:
         return out
 
     def plot(self, channels=None, **kwargs):
-        """A matplotlib Figure of this run's time histories; see :func:`hisnet.plot.plot_results`."""
-        from .plot import plot_results
+        """A matplotlib Figure of this run's time histories; see :func:`hisnet.faces.plot.plot_results`."""
+        from hisnet.faces.plot import plot_results
 
         return plot_results([self], channels, **kwargs)
 
@@ -238,7 +238,7 @@ class Result:
     @classmethod
     def from_states(cls, system, scenario, t, Y, stats, options) -> Result:
         ch = derive_channels(system, Y, t, scenario)
-        from . import __version__
+        from hisnet import __version__
 
         circuit = system.circuit
         mech = system.mech
@@ -501,7 +501,7 @@ class run_lock:  # noqa: N801 - used as a context manager, like open()
         self.key = str(self.dir.resolve()) if self.dir.exists() else str(self.dir.absolute())
 
     def __enter__(self):
-        from .errors import OutputError
+        from hisnet.errors import OutputError
 
         if self._held.get(self.key):
             self._held[self.key] += 1
@@ -565,7 +565,7 @@ def check_writable(path: str | Path, folder: bool) -> None:
     or a file, with the folders above it that do not exist yet. Checked by creating a file in the
     nearest existing folder and removing it (nothing else is created), so a path under a file, a
     dangling link or a read-only place is found before a run, not after it."""
-    from .errors import OutputError
+    from hisnet.errors import OutputError
 
     p = Path(path)
     target = p if folder else p.parent
@@ -605,7 +605,7 @@ def check_output_dir(
     folder holding any other run, unless ``overwrite``. Another circuit file with the same ``name:``
     (``circuit_file``, when both runs know their file) is another run, unless its text is the same
     (``circuit_sha256``: the same file reached by another relative path)."""
-    from .errors import OutputError
+    from hisnet.errors import OutputError
 
     d = Path(directory)
     if d.exists() and not d.is_dir():
@@ -750,11 +750,11 @@ def ride_channels(system, Y: np.ndarray, t=None, scenario=None, g: float = 9.806
       the static load (the corner's share of the body's weight, as the rigid body's equilibrium on
       its corners, plus the wheel's weight) plus the dynamic part; a bilateral tyre's negative load is
       a wheel that would have left the road, a unilateral tyre's never falls below zero
-      (:meth:`hisnet.vehicle.Mechanics.tyre_force`);
+      (:meth:`hisnet.physics.vehicle.Mechanics.tyre_force`);
     * ``strut.<corner>.force`` (N, departure from static; positive pushes body up and wheel down:
       spring, damper, hydraulic and end-stop forces together), from the wheel's equation of motion,
       ``f = F_tyre + F_w - m_u*z_w''`` (``F_w``: the load a lateral acceleration puts on the wheel,
-      :mod:`hisnet.vehicle`; zero otherwise).
+      :mod:`hisnet.physics.vehicle`; zero otherwise).
     """
     if t is None or Y.shape[0] == 0:
         return {}
@@ -808,7 +808,7 @@ def ride_channels(system, Y: np.ndarray, t=None, scenario=None, g: float = 9.806
 def static_tyre_loads(mech, g: float = 9.80665) -> np.ndarray:
     """Static vertical load on each tyre (N): the corner's share of the body's weight (the rigid
     body's equilibrium on its corner supports, least-norm for more than three corners, as
-    :meth:`hisnet.vehicle.Mechanics.spring_preload`) plus the wheel's own weight."""
+    :meth:`hisnet.physics.vehicle.Mechanics.spring_preload`) plus the wheel's own weight."""
     nb = mech.n_body
     A = -mech.S[:, :nb].T
     load = np.zeros(nb)

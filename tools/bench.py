@@ -59,7 +59,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import hisnet  # noqa: E402
-from hisnet.solve import SolverOptions, band_order, half_bandwidths, integrate_scenario, rhs_backend  # noqa: E402
+from hisnet.run.solve import SolverOptions, band_order, half_bandwidths, integrate_scenario, rhs_backend  # noqa: E402
 
 CASES = {
     "halfcar roll_50kNm": ("circuits/halfcar.yaml", "roll_50kNm"),
@@ -220,7 +220,7 @@ def startup_seconds(circuit: str) -> dict[str, float]:
     code = (
         "import time, json; t = time.perf_counter(); import hisnet; "
         f"s = hisnet.assemble(hisnet.load({circuit!r})); a = time.perf_counter() - t; "
-        "from hisnet.solve import rhs_backend; t = time.perf_counter(); k = rhs_backend(s); "
+        "from hisnet.run.solve import rhs_backend; t = time.perf_counter(); k = rhs_backend(s); "
         "k is None or k.rhs(0.0, s.initial_state(), [0.0] * s.mech.n, [0.0] * len(s.source_names)); "
         "print(json.dumps({'assemble': a, 'kernel': time.perf_counter() - t}))"
     )
@@ -821,11 +821,11 @@ STARTUP_COMMANDS = (
 
 def startup_study(args, command: str) -> int:
     """--startup: wall time of whole ``hisnet`` commands in fresh processes (the installed entry
-    point's ``hisnet.cli:main``), median of ``--startup-repeats`` after one warm-up run (which also
+    point's ``hisnet.faces.cli:main``), median of ``--startup-repeats`` after one warm-up run (which also
     fills numba's cache)."""
     out = Path(args.out)
     before = os.getloadavg()
-    code = "import sys; from hisnet.cli import main; sys.exit(main(sys.argv[1:]))"
+    code = "import sys; from hisnet.faces.cli import main; sys.exit(main(sys.argv[1:]))"
     rows = []
     for label, argv in STARTUP_COMMANDS:
         times = []

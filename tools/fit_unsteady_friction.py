@@ -12,7 +12,7 @@ hisnet approximates W(tau) by sum(m_i*exp(-n_i*tau)) (Trikha's 1975 form), i.e.
 W(s) = sum(m_i/(s + n_i)), which a lumped pipe segment realises with one extra state per term.
 This script fixes the n_i on a geometric ladder from the first Zielke rate j_{2,1}^2 = 26.37 up to
 ``--top`` and fits non-negative m_i by least squares on the relative error of z_f(i*w) over
-w = 1 ... ``--w-max``. Non-negative m_i keep the friction passive (see hisnet.components.pipes).
+w = 1 ... ``--w-max``. Non-negative m_i keep the friction passive (see hisnet.physics.components.pipes).
 
     python tools/fit_unsteady_friction.py --terms 4 --w-max 1e4
 """

@@ -36,10 +36,10 @@ sys.path.insert(0, str(ROOT))
 os.environ.setdefault("MPLBACKEND", "Agg")
 
 import hisnet  # noqa: E402
-from hisnet import cli  # noqa: E402
 from hisnet.analysis import fit_transient, linear_modes, static_stiffness  # noqa: E402
-from hisnet.draw import save_drawing  # noqa: E402
-from hisnet.plot import plot_results, save_figure  # noqa: E402
+from hisnet.faces import cli  # noqa: E402
+from hisnet.faces.draw import save_drawing  # noqa: E402
+from hisnet.faces.plot import plot_results, save_figure  # noqa: E402
 
 DPI = 80
 

@@ -16,8 +16,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))  # this checkout's hisnet, installed or not
 
 import hisnet  # noqa: E402
-from hisnet.draw import save_drawing  # noqa: E402
-from hisnet.plot import plot_results, save_figure  # noqa: E402
+from hisnet.faces.draw import save_drawing  # noqa: E402
+from hisnet.faces.plot import plot_results, save_figure  # noqa: E402
 
 IMAGES = ROOT / "docs" / "images"
 

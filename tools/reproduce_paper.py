@@ -35,8 +35,8 @@ sys.path.insert(0, str(ROOT))
 
 import hisnet  # noqa: E402
 from hisnet.analysis import AnalysisError, fit_transient, static_stiffness, transient_figures  # noqa: E402
+from hisnet.input.units import to_si  # noqa: E402
 from hisnet.results import Result  # noqa: E402
-from hisnet.units import to_si  # noqa: E402
 
 PAPER = yaml.safe_load((ROOT / "tools" / "paper_figures.yaml").read_text())
 PULSE_START = 0.1  # s, every paper impulse

@@ -82,12 +82,12 @@ def add_parser(sub) -> None:
 
 def cmd_sweep(args) -> int:
     """``hisnet sweep``: see the module docstring for the exit codes."""
-    from ..errors import EXIT_INPUT, EXIT_INTERRUPT, EXIT_OK, EXIT_SOLVER, InputError
+    from hisnet.errors import EXIT_INPUT, EXIT_INTERRUPT, EXIT_OK, EXIT_SOLVER, InputError
 
     if args.workers is not None and not 1 <= args.workers <= max(64, 4 * (os.cpu_count() or 1)):
         raise InputError(f"--workers must be from 1 to {max(64, 4 * (os.cpu_count() or 1))}")
-    from ..errors import OutputError
-    from ..results import check_writable
+    from hisnet.errors import OutputError
+    from hisnet.results import check_writable
 
     try:
         check_writable(args.out, folder=True)

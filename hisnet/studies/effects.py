@@ -107,7 +107,7 @@ def display(unit: str) -> tuple[str, float]:
     shown = _DISPLAY.get(unit)
     if shown is None:
         return unit, 1.0
-    from ..results import unit_factor
+    from hisnet.results import unit_factor
 
     return shown, unit_factor(unit, shown)
 

@@ -8,7 +8,8 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..errors import HisnetError
+from hisnet.errors import HisnetError
+
 from .study import Study, Variant
 from .table import ResultsTable, _prepare_folder, table_row
 from .variant import Task, _one_line, run_variant

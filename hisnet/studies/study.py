@@ -13,8 +13,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .. import units
-from ..errors import CircuitError, Issue, SchemaError, UnitError
+from hisnet.errors import CircuitError, Issue, SchemaError, UnitError
+from hisnet.input import units
 
 STUDY_KEYS = {
     "circuit": "circuit file, relative to the study file",
@@ -35,7 +35,7 @@ FIGURE_KINDS = {
     "fit": "damped-sinusoid fit of a mode's transient: natural frequency, damping ratio, effective stiffness "
     "and damping (hisnet.analysis.fit_transient)",
     "static_stiffness": "static stiffness of a mode (hisnet.analysis.static_stiffness)",
-    "handling": "`roll_gradient`: the static roll gradient under lateral acceleration (hisnet.handling)",
+    "handling": "`roll_gradient`: the static roll gradient under lateral acceleration (hisnet.analysis.handling)",
 }
 FIT_KEYS = ("mode", "window", "relative_to_axle")
 STATIC_KEYS = ("mode", "tyres")
@@ -54,7 +54,7 @@ class Parameter:
     """One swept parameter: a YAML path (and ``also`` paths set to the same value).
 
     Either ``values`` (a list, as written) or a range ``low``..``high`` (SI) with ``steps``.
-    ``dimension`` is a key of :data:`hisnet.units.DIMENSIONS`, or None for names (``Radau``)."""
+    ``dimension`` is a key of :data:`hisnet.input.units.DIMENSIONS`, or None for names (``Radau``)."""
 
     path: str
     also: tuple[str, ...] = ()
@@ -154,7 +154,7 @@ class FigureSpec:
     def columns(self) -> list[tuple[str, bool]]:
         """(CSV header, whether it is a value to rank: not a time or a fit quality) per column."""
         if self.kind in ("fit", "static_stiffness"):
-            from ..analysis import MODE_UNITS
+            from hisnet.analysis import MODE_UNITS
 
             su = MODE_UNITS[self.target][1]
             if self.kind == "static_stiffness":
@@ -170,7 +170,7 @@ class FigureSpec:
             ]
         if self.kind == "handling":  # rad of roll per m/s^2 of lateral acceleration
             return [(f"handling {self.target} [rad*s^2/m]", True)]
-        from ..results import unit_of
+        from hisnet.results import unit_of
 
         unit = unit_of(self.target)
         name = f"peak |{self.target}|" if self.kind == "peak" else f"{self.kind} {self.target}"
@@ -243,7 +243,7 @@ class Study:
 def load_study(path: str | Path) -> Study:
     """Read and validate a study file; raises :class:`~hisnet.errors.CircuitError` listing every
     problem (file, line, YAML path, expected, found, hint), before anything runs."""
-    from ..loader import _Reader, read_source
+    from hisnet.input.loader import _Reader, read_source
 
     path = Path(path)
     text = read_source(path, "study")
@@ -385,7 +385,7 @@ _EXAMPLES = {
 
 def _read_circuit(r, tree, study_path: Path):
     """The base circuit (loaded without overrides) and its text, or None after an issue."""
-    from ..loader import loads, read_source
+    from hisnet.input.loader import loads, read_source
 
     name = tree.get("circuit")
     if name is None:
@@ -705,7 +705,7 @@ def _dimension_of(value) -> str | None:
 
 def _check_against_circuit(r, par: Parameter, pm, container, values, circuit, text: str, warnings: list) -> None:
     """Load the circuit with each value at every path of ``par``; report bad paths and units."""
-    from ..loader import _KeyMark, loads
+    from hisnet.input.loader import _KeyMark, loads
 
     for p in par.paths:
         problem = _path_problem(circuit.raw, p)
@@ -741,7 +741,7 @@ def _check_against_circuit(r, par: Parameter, pm, container, values, circuit, te
 def _path_problem(tree, path: str) -> tuple[str, str | None] | None:
     """Why ``path`` cannot be overridden in ``tree`` (message, hint), or None. The last key may
     be new (an optional key the file does not write): the loader checks it."""
-    from ..loader import override_keys
+    from hisnet.input.loader import override_keys
 
     keys = override_keys(path)
     if keys is None:
@@ -826,7 +826,7 @@ def _read_figures(r, tree) -> list[tuple[FigureSpec, Any, int]]:
 def _read_mode_figure(r, item, kind: str, target, ypath: str) -> FigureSpec | None:
     """``fit: roll`` or ``fit: {mode: roll, window: [1 s, 3 s], relative_to_axle: false}``;
     ``static_stiffness: roll`` or ``static_stiffness: {mode: roll, tyres: false}``."""
-    from ..analysis import MODES
+    from hisnet.analysis import MODES
 
     spec = FigureSpec(kind, "")
     if isinstance(target, dict):
@@ -880,8 +880,8 @@ def _read_mode_figure(r, item, kind: str, target, ypath: str) -> FigureSpec | No
 def _check_figures(r, figures, circuit, scenario: str, end_time: float | None) -> None:
     """Each figure's channel must be a channel of the base circuit's runs; a mode must be one the
     vehicle has; a fit window must start before the run ends."""
-    from ..analysis import AnalysisError, mode_inertia
-    from ..assembly import assemble
+    from hisnet.analysis import AnalysisError, mode_inertia
+    from hisnet.assembly.system import assemble
 
     names = set(channel_names(circuit, scenario))
     mech = assemble(circuit).mech
@@ -905,7 +905,7 @@ def _check_figures(r, figures, circuit, scenario: str, end_time: float | None) -
                     hint=f"give `{{mode: {spec.target}, window: [START, END]}}` or a later end_time",
                 )
             continue
-        if spec.kind == "handling":  # hisnet.handling: a figure of the car, needing its roll axis
+        if spec.kind == "handling":  # hisnet.analysis.handling: a figure of the car, needing its roll axis
             if spec.target != "roll_gradient" or mech.roll_arm is None:
                 r.issue("value", "figures.handling", "expected `roll_gradient` of a car with cg_height", item, key)
             continue
@@ -926,7 +926,7 @@ def _check_figures(r, figures, circuit, scenario: str, end_time: float | None) -
 def _default_fit_window() -> tuple[float, float | None]:
     import inspect
 
-    from ..analysis import fit_transient
+    from hisnet.analysis import fit_transient
 
     window = inspect.signature(fit_transient).parameters["window"].default
     return (0.0, None) if window is None else (window[0] or 0.0, window[1])
@@ -936,8 +936,8 @@ def channel_names(circuit, scenario: str) -> list[str]:
     """The channel names a run of ``scenario`` on ``circuit`` has."""
     import numpy as np
 
-    from ..assembly import assemble
-    from ..results import derive_channels
+    from hisnet.assembly.system import assemble
+    from hisnet.results import derive_channels
 
     system = assemble(circuit)
     y0 = system.initial_state()[None, :]

@@ -11,7 +11,8 @@ import os
 import re
 from pathlib import Path
 
-from ..errors import Issue, SchemaError
+from hisnet.errors import Issue, SchemaError
+
 from .study import RESULTS_CSV, ROW_STATUSES, STUDY_JSON, Study, Variant
 
 
@@ -182,7 +183,7 @@ def _prepare_folder(study: Study, out: Path) -> ResultsTable:
             ]
         )
     else:
-        from .. import __version__
+        from hisnet import __version__
 
         record = {
             "study_file": study.file,

@@ -7,7 +7,8 @@ import time
 from dataclasses import dataclass
 from typing import Any
 
-from ..errors import CircuitError, HisnetError
+from hisnet.errors import CircuitError, HisnetError
+
 from .study import FigureSpec
 
 
@@ -32,9 +33,9 @@ def run_variant(task: Task) -> dict:
     ``success``, ``partial`` (the run succeeded, some figures could not be computed: ``failure``
     says which and why), ``failed`` (no figures; the message says why) or ``interrupted`` (not to
     be recorded)."""
-    from ..assembly import assemble
-    from ..loader import loads
-    from ..solve import simulate
+    from hisnet.assembly.system import assemble
+    from hisnet.input.loader import loads
+    from hisnet.run.solve import simulate
 
     t0 = time.perf_counter()
     figures: dict[str, float] = {}
@@ -90,18 +91,18 @@ def _figure(spec: FigureSpec, result, system) -> dict[str, float]:
 
     cols = [c for c, _ in spec.columns()]
     if spec.kind == "fit":
-        from ..analysis import fit_transient
+        from hisnet.analysis import fit_transient
 
         kw = {} if spec.window is None else {"window": spec.window}
         f = fit_transient(result, spec.target, relative_to_axle=spec.relative_to_axle, **kw)
         values = (f.natural_frequency_hz, f.damping_ratio, f.effective_stiffness, f.effective_damping, f.fit_r2)
         return {c: float(v) for c, v in zip(cols, values)}
     if spec.kind == "static_stiffness":
-        from ..analysis import static_stiffness
+        from hisnet.analysis import static_stiffness
 
         return {cols[0]: float(static_stiffness(system, spec.target, tyres=spec.tyres).value)}
     if spec.kind == "handling":
-        from ..handling import static_roll_gradient
+        from hisnet.analysis.handling import static_roll_gradient
 
         return {cols[0]: float(static_roll_gradient(system))}
     x = result[spec.target]

@@ -1,4 +1,4 @@
-"""The run budget (hisnet/budget.py) against closed forms: the memory of the samples, the wheel-hop
+"""The run budget (hisnet/run/budget.py) against closed forms: the memory of the samples, the wheel-hop
 time scale sqrt(m/k) of a corner whose tyre dominates, and the fewest steps that a step bound
 implies; plausibility warnings name the key and its line."""
 
@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 import hisnet
-from hisnet.budget import estimate
-from hisnet.solve import SolverOptions
+from hisnet.run.budget import estimate
+from hisnet.run.solve import SolverOptions
 
 from .corpus import HALFCAR, SMALL
 
@@ -109,7 +109,7 @@ def test_the_hydraulic_time_scale_of_a_node_on_an_orifice_is_its_compliance_over
     """A 1 l node of liquid (bulk modulus beta, no air) behind an orifice from a reservoir at its own
     pressure relaxes at G0*beta/V, where G0 = Cd*A*sqrt(2/rho)/sqrt(dp_t) is the orifice's
     conductance at zero drop (its regularised root's slope there)."""
-    from hisnet.budget import hydraulic_time_scale
+    from hisnet.run.budget import hydraulic_time_scale
 
     for beta in (1.4e9, 1e13):
         system = _node_on_an_orifice(tmp_path, f"{beta:g} Pa")

@@ -9,13 +9,13 @@ import io
 
 import pytest
 
-from hisnet import cli
+from hisnet.faces import cli
 
 from .corpus import CASES, LOCATED, WARNED, Case
 
 
 def run_case(case: Case, folder) -> tuple[int, str]:
-    """Exit code and printed text (stdout and stderr) of the case, run through ``hisnet.cli.main``."""
+    """Exit code and printed text (stdout and stderr) of the case, run through ``hisnet.faces.cli.main``."""
     argv = case.make(folder)
     out, err = io.StringIO(), io.StringIO()
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):

@@ -14,9 +14,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from hisnet import cli
+from hisnet.faces import cli
+from hisnet.input.units import QuantityError, to_si
 from hisnet.results import Result
-from hisnet.units import QuantityError, to_si
 
 FAST = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 #: each example loads a circuit or writes a folder: fewer of them
@@ -94,7 +94,7 @@ def _main(argv) -> tuple[int, str]:
 def test_numeric_arguments_are_checked_before_anything_runs(option, text):
     """A value outside the file's own limits exits 2 with the argument named; a valid one is
     accepted. ``--scenario`` names no scenario, so nothing runs either way."""
-    from hisnet.loader import SOLVER_PARAMS
+    from hisnet.input.loader import SOLVER_PARAMS
 
     from .corpus import SMALL
 

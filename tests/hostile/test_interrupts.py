@@ -16,8 +16,8 @@ from pathlib import Path
 import pytest
 
 import hisnet
-from hisnet import cli
 from hisnet.errors import OutputError
+from hisnet.faces import cli
 from hisnet.results import Result, run_lock
 
 from .corpus import SMALL
@@ -59,7 +59,7 @@ def test_a_folder_that_fails_after_the_run_loses_nothing(tmp_path, monkeypatch, 
     import re
     import shutil
 
-    from hisnet import solve
+    from hisnet.run import solve
 
     out = tmp_path / "out"
     simulate = solve.simulate

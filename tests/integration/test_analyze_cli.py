@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from hisnet.cli import main
+from hisnet.faces.cli import main
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "validation"))
 from test_mechanics_modes import CIRCUIT  # noqa: E402

@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from hisnet.cli import EXIT_INPUT, main
+from hisnet.faces.cli import EXIT_INPUT, main
 
 SUMMARY_CHANNEL_KEYS = {"unit", "max", "t_max", "min", "t_min", "final"}
 

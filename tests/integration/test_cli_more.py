@@ -20,7 +20,7 @@ import pytest
 from image_checks import assert_not_blank
 
 import hisnet
-from hisnet.cli import EXIT_INPUT, EXIT_OK, EXIT_SOLVER, Progress, main
+from hisnet.faces.cli import EXIT_INPUT, EXIT_OK, EXIT_SOLVER, Progress, main
 from hisnet.results import Result
 
 ROOT = Path(__file__).resolve().parents[2]

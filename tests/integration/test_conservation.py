@@ -1,6 +1,6 @@
 """Physics invariants of the assembled half-car: fluid mass, and energy of a passive system.
 
-Formulation (hisnet.assembly): node pressures follow from the fluid mass m = V/v(p) with a density
+Formulation (hisnet.assembly.system): node pressures follow from the fluid mass m = V/v(p) with a density
 exactly consistent with beta(p), and edges carry mass flows (divided by a constant reference
 density). The fluid mass of each closed circuit is therefore conserved to solver tolerance, not
 merely to O(dp/beta). Pipe momentum is written on enthalpy differences, spools sweep fluid volume
@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import hisnet
-from hisnet.solve import SolverOptions, integrate_scenario
+from hisnet.run.solve import SolverOptions, integrate_scenario
 
 NO_FLOW_FORCE = {
     f"edges.{v}.{d}.flow_force_coefficient": 0

@@ -7,7 +7,7 @@ import pytest
 
 import hisnet
 from hisnet.results import Result
-from hisnet.solve import SolverOptions, integrate_scenario
+from hisnet.run.solve import SolverOptions, integrate_scenario
 
 # One corner, one cylinder of +-10 mm travel, its top chamber behind an orifice to an accumulator;
 # a 20 kN upward pulse on the body pulls the strut out to its rebound stop and the rebound after

@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 
 import hisnet
-from hisnet import compiled
-from hisnet.cli import EXIT_INPUT, EXIT_INTERRUPT, EXIT_OK, EXIT_SOLVER, main
+from hisnet.assembly import compiled
 from hisnet.errors import OutputError
+from hisnet.faces.cli import EXIT_INPUT, EXIT_INTERRUPT, EXIT_OK, EXIT_SOLVER, main
 from hisnet.results import Result
-from hisnet.solve import SolverOptions
+from hisnet.run.solve import SolverOptions
 
 END = "0.04"
 

@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 import hisnet
-from hisnet.draw import draw_circuit
-from hisnet.plot import channel_label, plot_results, response_window
+from hisnet.faces.draw import draw_circuit
+from hisnet.faces.plot import channel_label, plot_results, response_window
 from hisnet.results import Result, unit_of
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -33,10 +33,10 @@ import pytest
 import yaml
 
 import hisnet
-from hisnet.cli import EXIT_OK, main
-from hisnet.components.chambers import annulus_area, piston_area
-from hisnet.scenarios import Load, RoadProfile, Scenario
-from hisnet.solve import SolverOptions, integrate_scenario
+from hisnet.faces.cli import EXIT_OK, main
+from hisnet.input.scenarios import Load, RoadProfile, Scenario
+from hisnet.physics.components.chambers import annulus_area, piston_area
+from hisnet.run.solve import SolverOptions, integrate_scenario
 
 CORNERS = ["front_left", "front_right", "rear_left", "rear_right"]
 CIRCUIT_A = {"front_left_top", "front_right_bottom", "rear_left_top", "rear_right_bottom", "acc1"}
@@ -269,7 +269,7 @@ def test_two_identical_half_cars_are_exactly_the_half_car(halfcar_path):
         assert scale > 0, h
         assert np.abs(rf[f] - rh[h]).max() < 1e-5 * scale, (h, f)
     # by symmetry no pitch at all: what is left is the round-off of the nodes' pressure recovery
-    # (Newton to 1e-10 of the pressure, hisnet.assembly), some 1e-11 rad
+    # (Newton to 1e-10 of the pressure, hisnet.assembly.system), some 1e-11 rad
     assert np.abs(rf["body.pitch"]).max() < 1e-10
     assert rh["body.roll"].max() > 0.05  # the run reached the roll peak's neighbourhood
 
@@ -374,7 +374,7 @@ def test_every_scenario_runs_from_the_command_line(fullcar_path, tmp_path, scena
 
 def test_full_car_scenarios_are_the_papers(system):
     sc = system.circuit.scenarios
-    # beside the handling manoeuvres (hisnet.handling) and the rough roads (hisnet.ride)
+    # beside the handling manoeuvres (hisnet.analysis.handling) and the rough roads (hisnet.analysis.ride)
     paper = {n for n in sc if not n.startswith(("handling_", "road_", "hump_"))}
     assert paper == {"roll_100kNm", "bounce_100kN", "pitch_100kNm", "warp"}
     for name, (kind, value) in {

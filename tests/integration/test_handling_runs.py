@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 import hisnet
-from hisnet import handling
-from hisnet.cli import main
+from hisnet.analysis import handling
+from hisnet.faces.cli import main
 
 CIRCUITS = Path(__file__).resolve().parents[2] / "circuits"
 G = 9.80665

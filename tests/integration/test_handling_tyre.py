@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import hisnet
-from hisnet.vehicle import TYRE_EPS
+from hisnet.physics.vehicle import TYRE_EPS
 
 CIRCUITS = Path(__file__).resolve().parents[2] / "circuits"
 G = 9.80665

@@ -12,8 +12,8 @@ import re
 import numpy as np
 import pytest
 
-from hisnet.cli import EXIT_OK, main
-from hisnet.fluid import CAVITY_BAND
+from hisnet.faces.cli import EXIT_OK, main
+from hisnet.physics.fluid import CAVITY_BAND
 from hisnet.results import Result
 
 SETS = {

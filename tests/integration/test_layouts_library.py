@@ -19,9 +19,9 @@ import pytest
 import yaml
 
 import hisnet
-from hisnet import layouts as L
 from hisnet.analysis import static_stiffness
-from hisnet.cli import main
+from hisnet.faces.cli import main
+from hisnet.studies import layouts as L
 
 ROOT = Path(__file__).resolve().parents[2]
 LIBRARY = sorted((ROOT / "circuits" / "layouts").glob("*.yaml"))
@@ -75,7 +75,7 @@ def test_library_files_are_what_the_generator_writes(tmp_path, monkeypatch):
 def test_library_files_validate_against_the_schema():
     import jsonschema
 
-    from hisnet import schema
+    from hisnet.input import schema
 
     validator = jsonschema.Draft202012Validator(schema.build())
     for path in LIBRARY:
@@ -197,8 +197,8 @@ def halfcar_files(folder, scenarios):
 
 
 def test_compare_frf_and_handling_merits_are_those_of_frequency_and_handling(tmp_path, capsys):
-    from hisnet import frequency as fq
-    from hisnet import handling as H
+    from hisnet.analysis import frequency as fq
+    from hisnet.analysis import handling as H
 
     files = halfcar_files(tmp_path, {"check": CHECK})
     tree = yaml.safe_load(files["springs"].read_text())  # a car without a roll axis: no handling figures
@@ -221,7 +221,7 @@ def test_compare_frf_and_handling_merits_are_those_of_frequency_and_handling(tmp
     freqs = fq.frequency_grid(0.5, 10, 15)
     for stem in ("cross", "parallel", "springs"):
         system = hisnet.assemble(hisnet.load(files[stem]))
-        # the figures of hisnet.handling and hisnet.frequency, computed directly
+        # the figures of hisnet.analysis.handling and hisnet.analysis.frequency, computed directly
         assert float(rows[stem]["roll_gradient"]) == pytest.approx(H.static_roll_gradient(system), rel=1e-5)
         pk = fq.frequency_response(system, "roll_moment", ["body.roll"], freqs).peaks["body.roll"][0]
         assert float(rows[stem]["frf_peak_gain"]) == pytest.approx(pk.magnitude, rel=1e-5)

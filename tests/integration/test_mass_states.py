@@ -1,6 +1,6 @@
 """Fluid mass through cavitation, open and closed (issue 13).
 
-The node states are fluid masses (hisnet.assembly), so each circuit's mass, counting what left
+The node states are fluid masses (hisnet.assembly.system), so each circuit's mass, counting what left
 through its reservoirs and flow sources, is a linear invariant of the equations that BDF keeps to
 round-off whatever the step; each node's mass state must also equal ``V(p)/v(p)`` at its recovered
 pressure. Before, with pressure states, a cavitating open line lost 129-212 % of its fluid and the
@@ -17,8 +17,8 @@ import numpy as np
 import pytest
 
 import hisnet
-from hisnet.fluid import CAVITY_BAND
-from hisnet.solve import SolverOptions, integrate_scenario
+from hisnet.physics.fluid import CAVITY_BAND
+from hisnet.run.solve import SolverOptions, integrate_scenario
 
 HALFCAR = Path(__file__).resolve().parents[2] / "circuits" / "halfcar.yaml"
 RHO, BETA, D, L, P_RES, V0 = 870.0, 1.4e9, 7.07e-3, 5.0, 1.0e6, 1.0

@@ -12,8 +12,8 @@ import pytest
 from image_checks import assert_not_blank
 
 import hisnet
-from hisnet.draw import draw_circuit, fluid_circuits, layout, save_drawing
-from hisnet.plot import default_channels, panel_of, plot_results, save_figure
+from hisnet.faces.draw import draw_circuit, fluid_circuits, layout, save_drawing
+from hisnet.faces.plot import default_channels, panel_of, plot_results, save_figure
 from hisnet.results import Result, unit_of
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -97,7 +97,7 @@ def test_drawing_exists_and_is_not_blank(tmp_path, name):
 
 def test_drawing_groups_chambers_by_corner_and_colours_circuits():
     circuit = hisnet.load(ROOT / "circuits" / "fullcar.yaml")
-    from hisnet.draw import circuit_graph
+    from hisnet.faces.draw import circuit_graph
 
     graph, issues = circuit_graph(circuit)
     assert issues == []
@@ -123,7 +123,7 @@ def test_drawing_a_circuit_with_topology_errors_still_works(tmp_path):
         .replace("to: j_acc1, length: 0.5 m", "to: j_acc9, length: 0.5 m")
     )
     circuit = hisnet.loads(text, "broken.yaml")
-    from hisnet.draw import circuit_graph
+    from hisnet.faces.draw import circuit_graph
 
     _, issues = circuit_graph(circuit)
     assert any("j_acc9" in i.message for i in issues)

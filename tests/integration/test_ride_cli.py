@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from image_checks import assert_not_blank
 
-from hisnet.cli import EXIT_INPUT, EXIT_OK, main
+from hisnet.faces.cli import EXIT_INPUT, EXIT_OK, main
 from hisnet.results import Result
 
 CIRCUITS = Path(__file__).resolve().parents[2] / "circuits"

@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 import hisnet
-from hisnet import ride, roads
+from hisnet.analysis import ride
+from hisnet.input import roads
 
 CIRCUITS = Path(__file__).resolve().parents[2] / "circuits"
 V, L, SKIP = 20.0, 200.0, 3.0  # speed, road length (its period: 10 s at 20 m/s), transient left out

@@ -5,7 +5,7 @@ from pathlib import Path
 import numpy as np
 
 import hisnet
-from hisnet.scenarios import Scenario
+from hisnet.input.scenarios import Scenario
 
 CIRCUITS = Path(__file__).resolve().parents[2] / "circuits"
 

@@ -16,7 +16,7 @@ import pytest
 import hisnet
 from hisnet import studies as sweep
 from hisnet.analysis import static_stiffness
-from hisnet.cli import main
+from hisnet.faces.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
 HALFCAR = ROOT / "circuits" / "halfcar.yaml"

@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 
 import hisnet
-from hisnet.solve import SolverOptions, integrate_scenario
+from hisnet.run.solve import SolverOptions, integrate_scenario
 
 TRIAXLE = Path(__file__).resolve().parents[2] / "circuits" / "triaxle.yaml"
 AXLES = ("front", "middle", "rear")

@@ -54,7 +54,7 @@ def test_his_stiffens_roll_far_more_than_bounce():
 def test_modes_command_lists_labelled_modes_as_json(capsys):
     import json
 
-    from hisnet.cli import main
+    from hisnet.faces.cli import main
 
     assert main(["modes", str(HALFCAR), "--json"]) == 0
     modes = json.loads(capsys.readouterr().out)

@@ -1,10 +1,10 @@
-"""The check valve (hisnet.components.check_valves) against its closed-form steady characteristic,
+"""The check valve (hisnet.physics.components.check_valves) against its closed-form steady characteristic,
 one-way, conserving oil and passive, at compiled speed.
 
 The characteristic is written here from the force balance of the poppet at rest, independently of
 the family's law: ``A_s*dp = F_0 + k*x + K_f*w*x*|dp|`` between seat and stop, plus the contact
 spring ``k_c`` beyond them, and the turbulent law ``Q = Cd*A*sqrt(2*dp/rho)`` through the leak and
-the open port (regularised over the transition pressure as hisnet.smooth.reg_root states)."""
+the open port (regularised over the transition pressure as hisnet.physics.smooth.reg_root states)."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ from scipy.optimize import brentq
 
 import hisnet
 from hisnet.analysis import steady_state
-from hisnet.solve import SolverOptions, integrate_scenario
+from hisnet.run.solve import SolverOptions, integrate_scenario
 
 RHO = 870.0
 VALVE = dict(
@@ -94,7 +94,7 @@ scenarios:
 
 def smooth_max0(x: float) -> float:
     """max(x, 0) smoothed over the 1 um band of the family's contacts and open area, as
-    hisnet.smooth.ramp states it: exact outside [-1 um, 1 um], (x + e)^2/(4 e) inside."""
+    hisnet.physics.smooth.ramp states it: exact outside [-1 um, 1 um], (x + e)^2/(4 e) inside."""
     e = 1e-6
     if x <= -e:
         return 0.0

@@ -1,4 +1,4 @@
-"""The compiled kernel (hisnet.compiled) equals System.rhs, and its grouped Jacobian the finite differences.
+"""The compiled kernel (hisnet.assembly.compiled) equals System.rhs, and its grouped Jacobian the finite differences.
 
 Cases: the shipped circuits, and the test circuits of other test modules that use each feature of
 the right-hand side (read from their source, not imported): the mixed circuit of
@@ -29,9 +29,9 @@ import pytest
 pytest.importorskip("numba")
 
 import hisnet  # noqa: E402
-from hisnet import compiled  # noqa: E402
-from hisnet.assembly import STOP_EPS, colour_columns  # noqa: E402
-from hisnet.components.valves import LIFT_EPS  # noqa: E402
+from hisnet.assembly import compiled  # noqa: E402
+from hisnet.assembly.system import STOP_EPS, colour_columns  # noqa: E402
+from hisnet.physics.components.valves import LIFT_EPS  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 CIRCUITS = ROOT / "circuits"
@@ -321,7 +321,7 @@ def test_the_cases_cover_every_feature(cases):
             seen.add("flow source")
         if s.mech.has_pitch:
             seen.add("pitch")
-    from hisnet.components import EDGE_TYPES, NODE_TYPES
+    from hisnet.physics.components import EDGE_TYPES, NODE_TYPES
 
     expected = set(EDGE_TYPES) | set(NODE_TYPES)
     expected |= {"slope 0", "slope 1", "slope other", "isothermal air", "polytropic air", "end stops"}
@@ -571,6 +571,6 @@ def test_missing_numba_is_refused(monkeypatch):
 
 
 def test_importing_hisnet_does_not_import_numba():
-    code = "import sys, hisnet, hisnet.compiled; assert 'numba' not in sys.modules; print(hisnet.compiled.available())"
+    code = "import sys, hisnet, hisnet.assembly.compiled as c; assert 'numba' not in sys.modules; print(c.available())"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, check=True)
     assert out.stdout.strip() == "True"

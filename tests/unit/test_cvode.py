@@ -10,8 +10,8 @@ import pytest
 from scipy.sparse.csgraph import reverse_cuthill_mckee
 
 import hisnet
-from hisnet import compiled
-from hisnet.solve import SolverOptions, band_order, half_bandwidths, integrate_scenario
+from hisnet.assembly import compiled
+from hisnet.run.solve import SolverOptions, band_order, half_bandwidths, integrate_scenario
 
 needs_numba = pytest.mark.skipif(not compiled.available(), reason="numba is not installed")
 
@@ -123,7 +123,7 @@ def test_the_cycle_bound_keeps_bdf2_phase_lag_out_of_the_ring_down(half):
     the default's record error of 3.6e-5 of the peak, most of it a static offset of 5e-8 rad, while
     neighbouring settings (rtol 0.95e-4 to 1.02e-4, 78 to 82 steps per period) fit within 0.5 %:
     the fit of so small a tail is too sensitive to judge an integrator by."""
-    from hisnet.solve import cycle_step
+    from hisnet.run.solve import cycle_step
 
     assert cycle_step(half, 40.0) == pytest.approx(1.0 / (40.0 * 10.57), rel=2e-3)  # wheel hop 10.57 Hz
     assert cycle_step(half, 0.0) == float("inf")
@@ -165,7 +165,7 @@ def test_a_step_that_loses_fluid_mass_is_redone_and_the_mass_holds(halfcar_path)
 
 def test_the_mass_guard_does_not_scale_with_rtol(half):
     """At rtol 0.1 the guard used to allow 50 x rtol = 500 % of the mass (issue 13)."""
-    from hisnet.solve import MASS_TOL, _MassGuard
+    from hisnet.run.solve import MASS_TOL, _MassGuard
 
     guard = _MassGuard(half, 0.1)
     assert guard.active and guard.tol == MASS_TOL <= 1e-6
@@ -184,7 +184,7 @@ def test_the_step_count_read_from_the_rhs_calls_is_cvodes_own():
     first-step estimate; the retries it sees are retries (fewer than the steps)."""
     from sksundae.cvode import CVODE
 
-    from hisnet.solve import _StepCounter
+    from hisnet.run.solve import _StepCounter
 
     omega, zeta = 2 * np.pi * 10.0, 0.02
     count = _StepCounter(0.0)

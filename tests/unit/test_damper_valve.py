@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 
 import hisnet
-from hisnet.components.orifices import orifice_flow
-from hisnet.components.valves import LIFT_EPS
-from hisnet.scenarios import Scenario
-from hisnet.smooth import reg_root
+from hisnet.input.scenarios import Scenario
+from hisnet.physics.components.orifices import orifice_flow
+from hisnet.physics.components.valves import LIFT_EPS
+from hisnet.physics.smooth import reg_root
 
 P_MEAN = 10.0e6
 DP_T = 5.0e3

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import hisnet
-from hisnet import jitcache
+from hisnet.assembly import jitcache
 from hisnet.errors import (
     CavitationWarning,
     HisnetWarning,
@@ -46,7 +46,7 @@ def test_cache_dir_follows_the_platform_convention(monkeypatch, tmp_path):
 
 
 def test_numba_cache_dir_wins_and_an_unwritable_folder_falls_back_to_temp(tmp_path):
-    code = "import json; from hisnet import jitcache; print(json.dumps(jitcache.configure()))"
+    code = "import json; from hisnet.assembly import jitcache; print(json.dumps(jitcache.configure()))"
     env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
     chosen = json.loads(_python(code, {**env, "NUMBA_CACHE_DIR": str(tmp_path / "mine")}).stdout)
     assert chosen == str(tmp_path / "mine")
@@ -65,7 +65,7 @@ def test_the_compiled_kernel_is_cached_in_the_user_folder_never_in_the_package(t
     env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
     env["XDG_CACHE_HOME"] = str(tmp_path)
     code = (
-        "import logging, hisnet; from hisnet.solve import rhs_backend; logging.basicConfig(level=logging.INFO); "
+        "import logging, hisnet; from hisnet.run.solve import rhs_backend; logging.basicConfig(level=logging.INFO); "
         "s = hisnet.assemble(hisnet.load('circuits/halfcar.yaml')); assert rhs_backend(s) is not None"
     )
     first = _python(code, env)
@@ -81,7 +81,7 @@ def test_the_compiled_kernel_is_cached_in_the_user_folder_never_in_the_package(t
 # -- start-up --------------------------------------------------------------------------------------
 def test_import_hisnet_and_the_parser_load_no_numerical_library():
     code = (
-        "import sys, json, hisnet; from hisnet.cli import build_parser; build_parser(); "
+        "import sys, json, hisnet; from hisnet.faces.cli import build_parser; build_parser(); "
         f"print(json.dumps(sorted({{m.split('.')[0] for m in sys.modules}} & set({list(HEAVY)!r}))))"
     )
     assert json.loads(_python(code).stdout) == []
@@ -90,7 +90,7 @@ def test_import_hisnet_and_the_parser_load_no_numerical_library():
 def test_the_lazy_public_api_resolves_every_name():
     for name in hisnet.__all__:
         assert getattr(hisnet, name) is not None
-    assert hisnet.simulate.__module__ == "hisnet.solve"
+    assert hisnet.simulate.__module__ == "hisnet.run.solve"
     with pytest.raises(AttributeError):
         hisnet.no_such_name  # noqa: B018
 
@@ -147,7 +147,7 @@ def test_a_run_that_cavitates_warns_in_python(cavitating_run):
 
 
 def test_the_command_line_prints_each_warning_once(tmp_path, capsys):
-    from hisnet.cli import main
+    from hisnet.faces.cli import main
 
     rc = main(["run", str(ROOT / "circuits" / "halfcar.yaml"), "-s", "roll_50kNm", "--end-time", "0.2", "--quiet"])
     assert rc == 0
@@ -157,7 +157,7 @@ def test_the_command_line_prints_each_warning_once(tmp_path, capsys):
 
 def test_solver_notes_go_through_the_hisnet_logger(caplog):
     """A mass-guard fallback (an accumulator emptied: see test_cvode) is logged under ``hisnet``."""
-    from hisnet.solve import log
+    from hisnet.run.solve import log
 
     assert log.name == "hisnet"
     with caplog.at_level(logging.INFO, logger="hisnet"):

@@ -1,4 +1,4 @@
-"""The barotropic fluid (hisnet.fluid.Fluid), pipe-wall compliance, and their use in the assembled model."""
+"""The barotropic fluid (hisnet.physics.fluid.Fluid), pipe-wall compliance, and their use in the assembled model."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import pytest
 from scipy.integrate import quad
 
 import hisnet
-from hisnet.fluid import P_ATM, Fluid, effective_bulk_modulus, wall_compliance, wave_speed
+from hisnet.physics.fluid import P_ATM, Fluid, effective_bulk_modulus, wall_compliance, wave_speed
 
 PLAIN = Fluid(density=870.0, viscosity=0.05, bulk_modulus=1400e6)
 SLOPED = Fluid(density=870.0, viscosity=0.05, bulk_modulus=1578e6, bulk_modulus_slope=6.0)
@@ -159,7 +159,7 @@ def test_gas_below_floor_is_continuous():
 def test_cavity_volume_is_consistent_and_smooth(name):
     """v, dv/dp and h of the cavity agree with each other through and around the band, and the
     cavity is absent above p_v + w and linear in p below p_v - w (compliance 1/(rho0*P_c))."""
-    from hisnet.fluid import CAVITY_BAND, CAVITY_STIFFNESS
+    from hisnet.physics.fluid import CAVITY_BAND, CAVITY_STIFFNESS
 
     fl = FLUIDS[name]
     pv, w = fl.vapour_pressure, CAVITY_BAND
@@ -180,7 +180,7 @@ def test_cavity_floor_holds_a_chamber_pulled_open():
     (entrained air expands first and fills part of the volume: higher pressure, smaller cavity)."""
     from scipy.optimize import brentq
 
-    from hisnet.fluid import CAVITY_BAND, CAVITY_STIFFNESS
+    from hisnet.physics.fluid import CAVITY_BAND, CAVITY_STIFFNESS
 
     for fl in (PLAIN, AERATED):
         v_static = float(fl.specific_volume(2e6))

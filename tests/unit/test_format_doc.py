@@ -1,6 +1,6 @@
 """docs/circuit-format.md and the loader agree.
 
-The document is generated from the parameter declarations (``python -m hisnet.docgen``). These tests
+The document is generated from the parameter declarations (``python -m hisnet.input.docgen``). These tests
 fail when the committed document is stale, when a declared key is missing from it, when the loader
 accepts a key the document does not describe (a new structural key, a new section), or when an
 example or default in the document is not a valid value of its dimension.
@@ -14,13 +14,14 @@ from pathlib import Path
 import pytest
 
 import hisnet
-from hisnet import docgen, fluid, loader, scenarios, units, vehicle
-from hisnet.components import EDGE_TYPES, NODE_TYPES
-from hisnet.params import Group, Param
+from hisnet.input import docgen, loader, scenarios, units
+from hisnet.input.params import Group, Param
+from hisnet.physics import fluid, vehicle
+from hisnet.physics.components import EDGE_TYPES, NODE_TYPES
 
 ROOT = Path(__file__).resolve().parents[2]
 DOC = ROOT / "docs" / "circuit-format.md"
-REGENERATE = "python -m hisnet.docgen > docs/circuit-format.md"
+REGENERATE = "python -m hisnet.input.docgen > docs/circuit-format.md"
 
 # Every node type, edge type and scenario input, so the loader reads every kind of mapping.
 KITCHEN_SINK = """\

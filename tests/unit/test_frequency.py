@@ -1,4 +1,4 @@
-"""Frequency response (hisnet.frequency) against physics: the static stiffness at zero frequency,
+"""Frequency response (hisnet.analysis.frequency) against physics: the static stiffness at zero frequency,
 a hand-built impedance model of a cross-connected roll circuit, and the steady state of
 sine-driven integrations at small and large amplitude."""
 
@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import hisnet
-from hisnet import frequency as fq
+from hisnet.analysis import frequency as fq
 from hisnet.analysis import static_stiffness
 
 # A roll-plane car with two diagonal circuits (left top + right bottom + accumulator, and its mirror),
@@ -239,7 +239,7 @@ def test_response_files_carry_units(rig, lin, tmp_path):
 
 
 def test_frf_command_prints_peaks_and_refuses_bad_arguments(tmp_path, capsys):
-    from hisnet.cli import main
+    from hisnet.faces.cli import main
 
     path = tmp_path / "roll_rig.yaml"
     path.write_text(RIG)
@@ -279,7 +279,7 @@ def test_a_harmonic_balance_that_converges_nowhere_fails_and_says_so(tmp_path, c
     frequency answered is a failure (exit 3) that says what to try, not a table of NaN reported as
     success. (A singular Newton matrix is not a failure by itself: a least-squares step takes its
     place.)"""
-    from hisnet.cli import EXIT_SOLVER, main
+    from hisnet.faces.cli import EXIT_SOLVER, main
 
     real = fq.HarmonicBalance.residual
 

@@ -25,8 +25,7 @@ import numpy as np
 import pytest
 
 import hisnet
-from hisnet import handling
-from hisnet.analysis import static_stiffness
+from hisnet.analysis import handling, static_stiffness
 from hisnet.errors import CircuitError
 
 CIRCUITS = Path(__file__).resolve().parents[2] / "circuits"
@@ -229,7 +228,7 @@ def test_steady_lateral_load_transfer_is_the_overturning_moment(name):
 
 def test_handling_kernel_equals_the_numpy_right_hand_side():
     pytest.importorskip("numba")
-    from hisnet.solve import rhs_backend
+    from hisnet.run.solve import rhs_backend
 
     system = handling.handling_system(_car("fullcar"))
     kernel = rhs_backend(system)
@@ -275,7 +274,7 @@ def test_unilateral_tyre_energy_is_the_integral_of_its_force():
 
 def test_unilateral_kernel_equals_the_numpy_right_hand_side():
     pytest.importorskip("numba")
-    from hisnet.solve import rhs_backend
+    from hisnet.run.solve import rhs_backend
 
     system = _unilateral_mech()
     kernel = rhs_backend(system)

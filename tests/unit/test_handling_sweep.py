@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 
 import hisnet
-from hisnet import handling
 from hisnet import studies as sweep
+from hisnet.analysis import handling
 from hisnet.studies.variant import _figure
 
 CIRCUITS = Path(__file__).resolve().parents[2] / "circuits"

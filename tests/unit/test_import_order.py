@@ -56,9 +56,9 @@ def import_graph() -> nx.DiGraph:
 def test_the_graph_sees_the_imports():
     """The check can fail: it finds the edges it is meant to judge."""
     g = import_graph()
-    assert g.has_edge("hisnet.solve", "hisnet.operating")  # a lazy import inside a function
-    assert g.has_edge("hisnet.cli", "hisnet.errors")
-    assert g.has_edge("hisnet.loader", "hisnet.components")
+    assert g.has_edge("hisnet.run.solve", "hisnet.assembly.operating")  # a lazy import inside a function
+    assert g.has_edge("hisnet.faces.cli", "hisnet.errors")
+    assert g.has_edge("hisnet.input.loader", "hisnet.physics.components")
 
 
 def test_no_module_imports_one_that_imports_it_back():

@@ -1,4 +1,4 @@
-"""Layout enumeration, symmetry reduction and the stiffness signature (hisnet.layouts).
+"""Layout enumeration, symmetry reduction and the stiffness signature (hisnet.studies.layouts).
 
 * Counts: the number of distinct layouts from the enumeration against Burnside's lemma applied to
   a brute force over *labelled* assignments (every map of the 2N chambers to K circuit labels,
@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 import hisnet
-from hisnet import layouts as L
+from hisnet.studies import layouts as L
 
 
 def chambers(n_axles):

@@ -118,7 +118,7 @@ def test_the_linear_response_with_rigid_oil_is_that_of_any_stiff_oil():
     1e-6 of the accumulators' gas), and its resonance's pole is the roll mode of linear_modes.
     Before, the state Jacobian's quotients gave 4.5e-6 rad/(N*m) at 0.5 Hz instead of 1.9e-5, and
     a roll pole at 3.4 Hz even at 1e12 Pa."""
-    from hisnet.frequency import frequency_response
+    from hisnet.analysis.frequency import frequency_response
 
     freqs = [0.0, 0.5, 2.0]
     rigid, stiff = _air_free_half_car("1e15 Pa"), _air_free_half_car("1e12 Pa")

@@ -1,4 +1,4 @@
-"""Turbulent orifice flow regularised near zero drop: hisnet.smooth.reg_root and orifice_flow."""
+"""Turbulent orifice flow regularised near zero drop: hisnet.physics.smooth.reg_root and orifice_flow."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 import hisnet
-from hisnet.components.orifices import orifice_flow
-from hisnet.smooth import reg_root, reg_root_derivative
+from hisnet.physics.components.orifices import orifice_flow
+from hisnet.physics.smooth import reg_root, reg_root_derivative
 
 RHO = 870.0
 CD = 0.7

@@ -1,4 +1,4 @@
-"""Pipe models (hisnet.components.pipes): resistive, resistive-inertive, lumped, and `segments: auto`.
+"""Pipe models (hisnet.physics.components.pipes): resistive, resistive-inertive, lumped, and `segments: auto`.
 
 Closed forms: a resistive pipe between two fixed pressures carries the Hagen-Poiseuille flow; a
 resistive-inertive pipe's flow follows a pressure step as 1 - exp(-t/tau), tau = (rho*L/A)/R; a
@@ -20,9 +20,9 @@ from test_jacobian_pattern import check_pattern  # noqa: E402  (tests/unit is on
 
 import hisnet
 from hisnet.analysis import jacobian
-from hisnet.assembly import pipe_wave_speed
-from hisnet.components.pipes import AUTO_TOLERANCE, mode_frequency_ratio, segments_for
-from hisnet.solve import SolverOptions, integrate_scenario
+from hisnet.assembly.system import pipe_wave_speed
+from hisnet.physics.components.pipes import AUTO_TOLERANCE, mode_frequency_ratio, segments_for
+from hisnet.run.solve import SolverOptions, integrate_scenario
 
 HALFCAR = Path(__file__).resolve().parents[2] / "circuits" / "halfcar.yaml"
 LINES = ("line_1a", "line_1b", "line_2a", "line_2b")
@@ -233,7 +233,7 @@ def test_halfcar_auto_segments_at_the_default_max_frequency():
     assert segments_for(1.5, c, 400.0) == 7 and 1.0 - mode_frequency_ratio(400.0, 1.5, c, 7) <= AUTO_TOLERANCE
     # the damper spools' natural frequency, sqrt(k/m)/(2 pi), lies below the default
     assert math.sqrt(20e3 / 5e-3) / (2 * math.pi) < 400.0
-    from hisnet.inspect import inspect_system
+    from hisnet.faces.inspect import inspect_system
 
     report = inspect_system(system)
     assert {p["name"]: p["segments"] for p in report["pipes"]} == dict(zip(pipes.names, pipes.n_seg))

@@ -1,4 +1,4 @@
-"""ISO 2631-1 weightings and ride figures (hisnet/ride.py): the weightings' gains against the
+"""ISO 2631-1 weightings and ride figures (hisnet/analysis/ride.py): the weightings' gains against the
 standard's table, and RMS, VDV and crest factor against closed forms."""
 
 from __future__ import annotations
@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from hisnet import ride
+from hisnet.analysis import ride
 
 # ISO 2631-1:1997 Table 3, the principal weightings Wk and Wd at the one-third-octave bands from
 # 0.1 Hz to 80 Hz (band number -10 to 19, exact centres 10^(n/10) Hz), as reproduced in a public

@@ -1,4 +1,4 @@
-"""Roads (hisnet/roads.py) and roads at a speed (hisnet/scenarios.py): the ISO 8608 PSD and its
+"""Roads (hisnet/input/roads.py) and roads at a speed (hisnet/input/scenarios.py): the ISO 8608 PSD and its
 closed-form variance, the two wheel paths' coherence against the model, reproducibility, the
 wheelbase delay, measured profiles and the speed's distance."""
 
@@ -9,9 +9,9 @@ import pytest
 from scipy import signal
 
 import hisnet
-from hisnet import roads
 from hisnet.errors import CircuitError
-from hisnet.scenarios import RoadTrack, Speed
+from hisnet.input import roads
+from hisnet.input.scenarios import RoadTrack, Speed
 
 GD0 = roads.ISO_CLASSES["C"]
 N1, N2 = roads.ISO_BAND

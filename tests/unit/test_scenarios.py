@@ -10,7 +10,7 @@ import pytest
 
 import hisnet
 from hisnet.errors import SchemaError, UnitError
-from hisnet.scenarios import FlowHistory, Load, RoadProfile, Scenario
+from hisnet.input.scenarios import FlowHistory, Load, RoadProfile, Scenario
 
 CORNERS = ["front_left", "front_right", "rear_left", "rear_right"]
 

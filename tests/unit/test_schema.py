@@ -1,4 +1,4 @@
-"""The JSON Schema of circuit files (hisnet.schema): valid, current, and in step with the loader.
+"""The JSON Schema of circuit files (hisnet.input.schema): valid, current, and in step with the loader.
 
 jsonschema is the reference validator of draft 2020-12 (what editors' YAML language servers follow);
 checking the schema with it, not with a reading of the draft of our own, is the point of the test.
@@ -14,7 +14,7 @@ import jsonschema
 import pytest
 
 import hisnet
-from hisnet import docgen, schema
+from hisnet.input import docgen, schema
 
 ROOT = Path(__file__).resolve().parents[2]
 SHIPPED = sorted((ROOT / "circuits").glob("*.yaml")) + [ROOT / "tests" / "validation" / "water_hammer.yaml"]
@@ -85,15 +85,15 @@ def test_schema_keys_are_the_loader_keys():
         "scenarios.<scenario>.flows.<node>": defs["flow"],
         "scenarios.<scenario>.road.<corner>": defs["road"],
     }
-    pairs.update({f"nodes.<node>[{t}]": defs[f"node.{t}"] for t in hisnet.components.NODE_TYPES})
-    pairs.update({f"edges.<edge>[{t}]": defs[f"edge.{t}"] for t in hisnet.components.EDGE_TYPES})
+    pairs.update({f"nodes.<node>[{t}]": defs[f"node.{t}"] for t in hisnet.physics.components.NODE_TYPES})
+    pairs.update({f"edges.<edge>[{t}]": defs[f"edge.{t}"] for t in hisnet.physics.components.EDGE_TYPES})
     for section, sub in pairs.items():
         assert set(sub["properties"]) == documented[section], section
     assert set(built["properties"]) == documented[""]
 
 
 def test_cli_schema_writes_the_schema(tmp_path):
-    from hisnet.cli import main
+    from hisnet.faces.cli import main
 
     out = tmp_path / "circuit.schema.json"
     assert main(["schema", "-o", str(out), "-q"]) == 0

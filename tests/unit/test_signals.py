@@ -1,4 +1,4 @@
-"""Input signals (hisnet/signals.py) and how scenarios read them: values against closed forms,
+"""Input signals (hisnet/input/signals.py) and how scenarios read them: values against closed forms,
 rates against the values' derivatives, breakpoints where the signals are not smooth, and located
 errors for bad input."""
 
@@ -11,7 +11,7 @@ import pytest
 
 import hisnet
 from hisnet.errors import CircuitError
-from hisnet.signals import Signal
+from hisnet.input.signals import Signal
 
 SHAPES = [
     Signal("pulse", magnitude=2.0, start=0.1, duration=0.3),

@@ -161,7 +161,8 @@ def test_full_car_at_0_3_g_converges_at_the_first_attempt_whatever_came_before(m
     # continuation). The Jacobian's absolute step must not care; no continuation is allowed here
     from pathlib import Path
 
-    from hisnet import analysis, handling
+    from hisnet import analysis
+    from hisnet.analysis import handling
 
     monkeypatch.setattr(analysis, "CONTINUATION_SHARES", ())
     path = Path(__file__).resolve().parents[2] / "circuits" / "fullcar.yaml"

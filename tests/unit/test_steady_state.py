@@ -17,7 +17,7 @@ import pytest
 import hisnet
 from hisnet.analysis import start_state, static_equilibrium, steady_state
 from hisnet.errors import PhysicalError
-from hisnet.solve import rhs_backend
+from hisnet.run.solve import rhs_backend
 
 ROOT = Path(__file__).resolve().parents[2]
 CIRCUITS = ROOT / "circuits"
@@ -140,8 +140,8 @@ def test_a_car_held_by_a_constant_moment_stays_where_it_starts():
 
 def test_a_car_cornering_steadily_from_t_0_starts_at_the_handling_steady_state():
     """The full car at a constant 0.5 g from t = 0, started steady: the run (a handling run, with
-    the rolled body's weight moment) starts at the roll of hisnet.handling.steady_state and holds it."""
-    from hisnet import handling
+    the rolled body's weight moment) starts at the roll of hisnet.analysis.handling.steady_state and holds it."""
+    from hisnet.analysis import handling
 
     circuit = hisnet.load(
         CIRCUITS / "fullcar.yaml",
@@ -166,7 +166,7 @@ def test_balanced_sources_drive_their_flow_through_the_pipe_at_poiseuilles_drop(
     Poiseuille's 128*mu*L*q/(pi*d^4), the chambers (no flow through them) sit at the junction's
     pressure, and the circuit holds the fluid mass it has at rest. (The drop is Poiseuille's in the
     pipe's enthalpy form rho_ref*(h(p_a) - h(p_b)), to round-off, and so differs from the pressure
-    drop by the pipe's mean (p - p_s)/beta, 1.2e-5 here: hisnet.components.pipes.)"""
+    drop by the pipe's mean (p - p_s)/beta, 1.2e-5 here: hisnet.physics.components.pipes.)"""
     system, scenario = fed()
     y = start_state(system, scenario)
     q = 0.05e-3

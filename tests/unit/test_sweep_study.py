@@ -12,8 +12,8 @@ import pytest
 
 from hisnet import studies as sweep
 from hisnet.errors import CircuitError, SolveError, UnitError
+from hisnet.input.units import to_si
 from hisnet.results import Result
-from hisnet.units import to_si
 
 ROOT = Path(__file__).resolve().parents[2]
 HALFCAR = ROOT / "circuits" / "halfcar.yaml"
@@ -330,12 +330,12 @@ def _task(overrides=None):
 
 
 def test_a_solver_failure_is_recorded_not_raised(monkeypatch):
-    import hisnet.solve
+    import hisnet.run.solve
 
     def failing(system, scenario, *a, **k):
         raise SolveError("integrator failed at t = 0.123 s: step size too small; state node.a.p = 1e9")
 
-    monkeypatch.setattr(hisnet.solve, "simulate", failing)
+    monkeypatch.setattr(hisnet.run.solve, "simulate", failing)
     out = sweep.run_variant(_task())
     assert out["status"] == "failed" and "t = 0.123 s" in out["failure"] and out["figures"] == {}
 

@@ -1,4 +1,4 @@
-"""Quantity strings to SI floats (hisnet.units.to_si) and unit errors reported by the loader.
+"""Quantity strings to SI floats (hisnet.input.units.to_si) and unit errors reported by the loader.
 
 Expected values are hand conversions (1 mm = 1e-3 m, 1 ml = 1e-6 m^3, 1 deg = pi/180 rad, ...),
 never the code's own output.
@@ -13,7 +13,7 @@ import pytest
 
 import hisnet
 from hisnet.errors import UnitError
-from hisnet.units import QuantityError, to_si
+from hisnet.input.units import QuantityError, to_si
 
 HALFCAR = Path(__file__).resolve().parents[2] / "circuits" / "halfcar.yaml"
 

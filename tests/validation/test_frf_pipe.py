@@ -22,7 +22,7 @@ import pytest
 from scipy.special import jve  # J_v(z)*exp(-|Im z|): the ratio J0/J2 without overflow
 
 import hisnet
-from hisnet import frequency as fq
+from hisnet.analysis import frequency as fq
 
 RHO, MU, BETA = 870.0, 0.05, 1500e6
 D, WALL, E_WALL, L = 7.07e-3, 2.0e-3, 210e9, 1.5

@@ -17,7 +17,7 @@ import scipy.linalg
 from test_mechanics_modes import CIRCUIT  # (pytest puts this folder on the path)
 
 import hisnet
-from hisnet.solve import SolverOptions, integrate_scenario
+from hisnet.run.solve import SolverOptions, integrate_scenario
 
 PULSE = """
 scenarios:

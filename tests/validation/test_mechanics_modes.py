@@ -32,7 +32,7 @@ import scipy.linalg
 from scipy import optimize, signal
 
 import hisnet
-from hisnet.scenarios import Scenario
+from hisnet.input.scenarios import Scenario
 
 # The paper's Table 1 (roll-plane half car).
 M_BODY = 700.0  # kg, sprung mass M

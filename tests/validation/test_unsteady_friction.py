@@ -18,8 +18,8 @@ from scipy import optimize, special
 
 import hisnet
 from hisnet.analysis import jacobian
-from hisnet.components.pipes import UNSTEADY_M, UNSTEADY_N
-from hisnet.fluid import effective_bulk_modulus
+from hisnet.physics.components.pipes import UNSTEADY_M, UNSTEADY_N
+from hisnet.physics.fluid import effective_bulk_modulus
 
 LINE = """
 fluid: {density: 870 kg/m^3, viscosity: 0.05 Pa*s, bulk_modulus: 1400 MPa, reference_pressure: 2 MPa}

@@ -12,7 +12,7 @@ Wylie & Streeter, *Fluid Transients in Systems*, 1993, ch. 1-3):
 
 A line of N lumped segments rings after the closure (its step response is not a clean square
 wave), so the surge is compared through its means over half-periods, not its peak. Its discrete
-modes are those of the staggered scheme of :mod:`hisnet.components.pipes`: mirrored about the
+modes are those of the staggered scheme of :mod:`hisnet.physics.components.pipes`: mirrored about the
 closed end (where the pipe lends half a segment) the line is a chain of 2N cells with fixed
 pressure at both ends, so mode n has ``omega_n = (2c/l) sin((2n-1)*pi/(4N))``, ``l = L/N``, and the
 fundamental's period is ``4L/c * x/sin(x)``, ``x = pi/(4N)``: an error falling as 1/N^2.
@@ -43,8 +43,8 @@ from scipy import optimize, signal
 
 import hisnet
 from hisnet.analysis import jacobian, start_state
-from hisnet.assembly import pipe_wave_speed
-from hisnet.fluid import wave_speed
+from hisnet.assembly.system import pipe_wave_speed
+from hisnet.physics.fluid import wave_speed
 
 CIRCUIT = Path(__file__).with_name("water_hammer.yaml")
 SEGMENTS = (8, 16, 32, 64)
@@ -229,7 +229,7 @@ def test_case_is_a_fast_closure_of_a_low_friction_line():
 def test_steady_start_carries_q0_at_poiseuilles_drop(segments, friction):
     """`start: steady`: every segment carries q0 (to 1e-9), and the pressure falls from the reservoir
     to the closed end by Poiseuille's 8*pi*mu*L*q0/A^2 (to 1e-6). The pipe's momentum equation takes
-    the drop as rho_ref*(h(p_a) - h(p_b)) (hisnet.components.pipes), which is the pressure drop times
+    the drop as rho_ref*(h(p_a) - h(p_b)) (hisnet.physics.components.pipes), which is the pressure drop times
     rho(p)/rho_ref: lower by P/(2*beta) = 5.7e-7 of it here, to 1e-8. With unsteady friction the
     friction states are zero (they are driven by the flow's acceleration, zero in steady flow), so
     the drop is Poiseuille's too."""
