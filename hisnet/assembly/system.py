@@ -293,13 +293,7 @@ class System:
     def _init_static_mass(self) -> None:
         """Static mass ``m_s`` and capacitance ``C = dm/dp`` of every node, the boundary states'
         scale (their circuit's total capacitance) and the warm start of the pressure recovery."""
-        y = np.zeros(self.n_states)
-        y[self.pp] = self.p_static
-        for f in self.edge_families:
-            if hasattr(f, "rest_lift") and f.n_spools:
-                y[f.x] = f.rest_lift()
-            if hasattr(f, "rest_states") and f.n_element_states:
-                y[f.states] = f.rest_states().ravel()
+        y = self.initial_state()
         p = np.full(self.n_p, self.p_static)
         self._vg_static = self._geometric_volume(y)
         V, dV = self._volume_at(p, self._vg_static)
