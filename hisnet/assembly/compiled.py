@@ -9,17 +9,18 @@ index array starts with the offsets of every slot of both), with the kernel's sc
 slots of the float array, and returns a :class:`CompiledRHS`, whose ``rhs`` is one call of an
 ``@njit`` function over those arrays that allocates nothing: some 3 % of the numpy call's time.
 
-The kernel mirrors ``System.rhs`` term by term and in the same order of operations:
-
-* the fluid's ``properties`` (liquid with a bulk-modulus slope of 0, 1 or any other value; the
-  entrained air's polytropic law with its tangent continuation below ``_P_GAS_FLOOR``, isothermal or
-  not; the vapour cavity below ``vapour_pressure + CAVITY_BAND``);
-* the flows of orifices, damper valves (bleed and spools) and resistive pipes; the momentum of the
-  lumped and resistive-inertive pipe segments with steady or unsteady friction; the spools' motion
-  with their seat and stop contacts;
-* the node volumes (rigid, pipe walls, chambers, spools, accumulator gas), the pressure rates from
-  the mass balance with the flow sources, the strut forces with the end stops, the tyres on a flat or
-  a moving road and the equations of motion.
+The physics is not written here. Every equation the kernel evaluates is a law
+(:mod:`hisnet.physics.laws`) in the file named for it, the same function ``System.rhs`` calls with
+arrays: the fluid's ``fluid_properties`` (liquid, entrained gas, cavity), the accumulator's
+``gas_volume``, the spool's ``spool_acceleration``, ``open_area`` and ``valve_flow``, the pipe
+segment's ``segment_acceleration``, ``friction_drop``, ``unsteady_friction_rate`` and
+``resistive_flow``, the ``tyre_force`` and the ``end_stop_force``. This module holds the loops over
+the elements, the sums of the mass balance and the mechanics, and the packing. The kernel module
+itself is generated (:func:`kernel_source`): these loops, one loop per registered two-port family
+(:class:`~hisnet.physics.components.base.TwoPortFamily`: orifices, check valves, and any family
+added that way, which the kernel runs with no line written here) and a copy of every law they call,
+each global written out as a number, so that its text is the whole of what is compiled; it is
+written to numba's cache folder under a hash of that text (:func:`kernel_file`).
 
 Sums over the dense matrices of ``System.rhs`` (``B S``, the spool volumes, ``S``, ``B^T``) run over
 their non-zeros in row order. ``tests/unit/test_compiled.py`` holds the two equal to a relative 1e-12
@@ -27,15 +28,16 @@ on every shipped circuit and on test circuits that use each of these features; w
 differ it is because numpy's vectorised ``exp``, ``log`` and ``**`` (and BLAS's products) round
 differently from the C library's. Whatever the kernel does not implement is refused with
 :class:`NotCompilable` (the solver then keeps the numpy right-hand side), so that a family added
-later falls back instead of being integrated wrongly: a family type other than those above, a
-subclass of a known family (it may change its law), a volume term other than the accumulators', a
-fluid other than :class:`hisnet.physics.fluid.Fluid`, other mechanics, or a system whose right-hand side
-methods are not those of :class:`~hisnet.assembly.system.System`.
+later falls back instead of being integrated wrongly: a family type other than the two-port ones and
+those above (pipes, damper valves and the node families), a subclass of a known family (it may
+change its law), a two-port family whose law is not a module-level law, a volume term other than
+the accumulators', a fluid other than :class:`hisnet.physics.fluid.Fluid`, other mechanics, or a
+system whose right-hand side methods are not those of :class:`~hisnet.assembly.system.System`.
 
 The kernel is a snapshot: parameters changed on the system after ``compile_system`` are not seen.
 A :class:`CompiledRHS` keeps its scratch arrays, so one instance must not be called from two threads
 at once. numba is an optional dependency: it is imported on the first ``compile_system``, never by
-``import hisnet``; its functions are compiled once per machine (12-15 s) and then loaded from
+``import hisnet``; its functions are compiled once per machine and set of laws (some 15-35 s) and then loaded from
 numba's cache (``cache=True``, in the user's cache folder or ``NUMBA_CACHE_DIR``: see
 :mod:`hisnet.assembly.jitcache`; some 0.3 s). numba types a read-only state (SUNDIALS passes read-only views)
 apart from a writable one: the kernel is compiled for each once, and neither is copied.
