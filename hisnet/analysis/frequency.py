@@ -573,6 +573,41 @@ LM_TRIES = 6
 CONTINUATION_ITERATIONS = 12
 #: the shortest amplitude step of the continuation, as a fraction of the amplitude sought
 CONTINUATION_MIN_STEP = 1e-3
+#: the truncation check: the largest relative change of an output's fundamental (complex) between
+#: two successive orders of the harmonic balance that accepts the lower one
+TRUNCATION_TOL = 0.02
+#: harmonics added at each order of the truncation check (3, 5, 7, 9: odd orders, the ones a
+#: symmetric nonlinearity drives)
+TRUNCATION_STEP = 2
+#: the highest order the truncation check escalates to (at least one order above the one asked for)
+TRUNCATION_MAX_HARMONICS = 9
+#: an output's fundamental below this fraction of the motion's size (the largest state's fundamental
+#: in typical sizes, mapped through the output's row) has its change measured against that size:
+#: an output the input barely drives (bounce under a roll moment) has no relative change to measure
+TRUNCATION_NEGLIGIBLE = 1e-3
+
+
+@dataclass
+class TruncationCheck:
+    """What the truncation check of one frequency did: the orders solved (``orders[0]`` the one
+    asked for), the Newton iterations of each, the relative change of the outputs' fundamental
+    between each order and the one before (``changes[k]`` between ``orders[k]`` and
+    ``orders[k+1]``), and the outcome: ``accepted`` the order whose answer is reported (the lower
+    of the two that agree) or None, with ``failure`` "newton" (an order's Newton iterations and
+    amplitude continuation failed) or "truncation" (no two successive orders agree up to
+    :data:`TRUNCATION_MAX_HARMONICS`)."""
+
+    orders: list[int] = field(default_factory=list)
+    iterations: list[int] = field(default_factory=list)
+    changes: list[float] = field(default_factory=list)
+    fundamentals: list = field(default_factory=list)  # the outputs' fundamentals of each order solved
+    accepted: int | None = None
+    failure: str = ""
+
+    @property
+    def error(self) -> float:
+        """The estimated truncation error of the answer: the last change measured (NaN if none)."""
+        return self.changes[-1] if self.changes else math.nan
 
 
 @dataclass
@@ -592,6 +627,7 @@ class HarmonicBalance:
         self.inp = inp
         self.H = int(harmonics)
         self.M = samples or max(16, 8 * self.H)
+        self._samples_given = samples is not None
         self.theta = 2 * np.pi * np.arange(self.M) / self.M
         self.rhs = _fast_rhs(system)
         self.jac = GroupedJacobian(system, self.rhs)
@@ -599,6 +635,82 @@ class HarmonicBalance:
         _, self.closed, _ = system.fluid_circuits()
         self.m0 = system.fluid_mass(lin.y0)[self.closed]
         self.extra = _Extra(system)
+        self._orders: dict[int, HarmonicBalance] = {self.H: self}
+
+    def order(self, harmonics: int) -> HarmonicBalance:
+        """The same problem with ``harmonics`` harmonics (the samples raised in proportion), made once."""
+        hb = self._orders.get(harmonics)
+        if hb is None:
+            samples = -(-self.M * harmonics // self.H) if self._samples_given else None
+            hb = HarmonicBalance(self.lin, self.inp, harmonics, samples)
+            hb._orders = self._orders
+            self._orders[harmonics] = hb
+        return hb
+
+    def padded(self, st: _HBState) -> _HBState:
+        """``st`` (any order) as a state of this order: harmonics above the old order zero, those
+        above this one dropped."""
+        harm = np.zeros((self.H, st.harm.shape[1]), dtype=complex)
+        k = min(self.H, st.harm.shape[0])
+        harm[:k] = st.harm[:k]
+        return _HBState(st.mean.copy(), harm)
+
+    def _output_floor(self, st: _HBState, U, w, names) -> FloatArray:
+        """Per output (per unit input), the size below which its fundamental is negligible: the
+        motion's largest state fundamental in typical sizes, mapped through the output's row of
+        ``C`` in absolute values, plus its feed-through, times :data:`TRUNCATION_NEGLIGIBLE`."""
+        T = self.scale
+        a = float(np.max(np.abs(st.harm[0]) / T)) / U
+        idx = [self.lin.outputs.index(nm) for nm in names]
+        C = abs(self.lin.C[idx])
+        d = np.abs(self.lin.input_vectors(self.inp, w)[1][idx])
+        return TRUNCATION_NEGLIGIBLE * (np.asarray(C @ T).ravel() * a + d)
+
+    def solve_checked(self, U, w, names, start: _HBState | None = None):
+        """:meth:`solve_continued` at this order, then the truncation check (module docstring):
+        the same point solved with :data:`TRUNCATION_STEP` more harmonics, warm-started from the
+        answer padded with zero harmonics, and the fundamentals of ``names`` compared; while they
+        differ by more than :data:`TRUNCATION_TOL` the order is raised again, up to
+        :data:`TRUNCATION_MAX_HARMONICS`. Returns ``(state at this order, outputs, check)``:
+        ``outputs`` the fundamentals (per unit input) of the accepted order, NaN when there is none
+        (``check.failure`` says why), and ``state`` this order's own answer (the next frequency's
+        first guess) or its last iterate."""
+        chk = TruncationCheck()
+        st, ok, it = self.solve_continued(U, w, start)
+        chk.orders.append(self.H)
+        chk.iterations.append(it)
+        nan = np.full(len(names), np.nan, dtype=complex)
+        if not ok:
+            chk.failure = "newton"
+            return st, nan, chk
+        top = max(TRUNCATION_MAX_HARMONICS, self.H + TRUNCATION_STEP)
+        hb, cur = self, st
+        out = self.outputs(st, U, w, names)
+        chk.fundamentals.append(out)
+        floor = self._output_floor(st, U, w, names)
+        while True:
+            h_next = hb.H + TRUNCATION_STEP
+            if h_next > top:
+                chk.failure = "truncation"
+                return st, nan, chk
+            nxt = self.order(h_next)
+            # warm start: this order's answer with zero harmonics above it (amplitude continuation
+            # at the new order from there when Newton alone does not converge)
+            cur2, ok2, it2 = nxt.solve_continued(U, w, nxt.padded(cur))
+            chk.orders.append(h_next)
+            chk.iterations.append(it2)
+            if not ok2:
+                chk.failure = "newton"
+                return st, nan, chk
+            out2 = nxt.outputs(cur2, U, w, names)
+            chk.fundamentals.append(out2)
+            ref = np.maximum(np.maximum(np.abs(out2), np.abs(out)), floor)
+            change = float(np.max(np.abs(out2 - out) / ref))
+            chk.changes.append(change)
+            if change <= TRUNCATION_TOL:
+                chk.accepted = hb.H
+                return st, out, chk
+            hb, cur, out = nxt, cur2, out2
 
     def _samples(self, st: _HBState, U, w):
         E = np.exp(1j * np.outer(np.arange(1, self.H + 1), self.theta))  # (H, M)
@@ -849,6 +961,9 @@ class FrequencyResponse:
     amplitude: float | None = None  # None: the linearisation at rest
     converged: FloatArray | None = None  # per frequency, harmonic balance only (H is NaN where False)
     iterations: FloatArray | None = None  # per frequency, harmonic balance only: Newton iterations, every attempt
+    harmonics: FloatArray | None = None  # per frequency, harmonic balance only: the order accepted (0: none)
+    truncation_error: FloatArray | None = None  # per frequency: the change to the next order (NaN: none)
+    failure: list | None = None  # per frequency, harmonic balance only: "", "newton" or "truncation"
     peaks: dict = field(default_factory=dict)
 
     @property
@@ -885,6 +1000,9 @@ class FrequencyResponse:
             "frequencies_hz": [float(f) for f in self.frequencies_hz],
             "converged": None if self.converged is None else [bool(c) for c in self.converged],
             "newton_iterations": None if self.iterations is None else [int(k) for k in self.iterations],
+            "harmonics": None if self.harmonics is None else [int(k) for k in self.harmonics],
+            "truncation_error": None if self.truncation_error is None else [_num(v) for v in self.truncation_error],
+            "failure": None if self.failure is None else [str(r) for r in self.failure],
             "outputs": {
                 name: {
                     "unit": self.unit_of(name),
@@ -904,8 +1022,9 @@ class FrequencyResponse:
         return text
 
     def to_csv(self, path) -> None:
-        """``frequency [Hz]``, then ``|name| [unit]`` and ``phase(name) [deg]`` per output; written
-        whole or not at all (:func:`hisnet.results.replaced`)."""
+        """``frequency [Hz]``, then ``|name| [unit]`` and ``phase(name) [deg]`` per output (and, for
+        the harmonic balance, ``harmonics``, ``truncation error [-]`` and ``failure`` per
+        frequency); written whole or not at all (:func:`hisnet.results.replaced`)."""
         import csv
 
         from hisnet.results import replaced
@@ -915,12 +1034,18 @@ class FrequencyResponse:
             head = ["frequency [Hz]"]
             for name in self.outputs:
                 head += [f"|{name}| [{self.unit_of(name)}]", f"phase({name}) [deg]"]
+            hb = self.harmonics is not None
+            if hb:
+                head += ["harmonics", "truncation error [-]", "failure"]
             w.writerow(head)
             cols = [self.frequencies_hz]
             for name in self.outputs:
                 cols += [self.magnitude(name), self.phase_deg(name)]
-            for row in np.column_stack(cols):
-                w.writerow([f"{v:.9g}" for v in row])
+            for i, row in enumerate(np.column_stack(cols)):
+                cells = [f"{v:.9g}" for v in row]
+                if hb:
+                    cells += [str(int(self.harmonics[i])), f"{self.truncation_error[i]:.3g}", self.failure[i]]
+                w.writerow(cells)
 
 
 def _num(v) -> float | None:
@@ -962,7 +1087,8 @@ def frequency_response(
 
     ``amplitude`` None: the linear response at static equilibrium. A number (SI units of the input,
     e.g. 20e3 for 20 kN*m): the harmonic-balance response at that input amplitude, with
-    ``harmonics`` harmonics, per unit input (the fundamental over the amplitude).
+    ``harmonics`` harmonics or more (the truncation check, :meth:`HarmonicBalance.solve_checked`),
+    per unit input (the fundamental over the amplitude).
     """
     inps = inputs(system)
     if input not in inps:
@@ -993,20 +1119,30 @@ def frequency_response(
         H = np.empty((len(freqs), len(names)), dtype=complex)
         converged = np.zeros(len(freqs), dtype=bool)
         iterations = np.zeros(len(freqs), dtype=int)
-        st = None
+        orders = np.zeros(len(freqs), dtype=int)
+        trunc = np.full(len(freqs), np.nan)
+        failure = [""] * len(freqs)
+        st, st_ok = None, False
         for i, fhz in enumerate(freqs):
             w = 2 * np.pi * fhz
             if w <= 0:
                 raise ValueError("the harmonic balance needs frequencies above zero")
-            # continuation along the grid: the previous frequency's answer is the first guess
-            guess = st if st is not None and converged[i - 1] else None
-            st_i, ok, iterations[i] = hb.solve_continued(amplitude, w, guess)
-            converged[i] = ok
-            st = st_i
-            # a frequency without a periodic answer has no response to report
-            H[i] = hb.outputs(st_i, amplitude, w, names) if ok else np.nan
+            # continuation along the grid: the previous frequency's answer (at the order asked for)
+            # is the first guess
+            guess = st if st_ok else None
+            st, H[i], chk = hb.solve_checked(amplitude, w, names, guess)
+            st_ok = not (chk.failure == "newton" and len(chk.orders) == 1)  # the order asked for converged
+            # a frequency without a periodic answer, or whose answer changes with the truncation,
+            # has no response to report (H is NaN there)
+            converged[i] = chk.accepted is not None
+            iterations[i] = sum(chk.iterations)
+            orders[i] = chk.accepted or 0
+            trunc[i] = chk.error
+            failure[i] = chk.failure
     fr = FrequencyResponse(system.circuit.name, input, inp.unit, names, units, freqs, H, amplitude, converged)
     fr.iterations = iterations
+    if amplitude is not None:
+        fr.harmonics, fr.truncation_error, fr.failure = orders, trunc, failure
     for k, nm in enumerate(names):
         fr.peaks[nm] = find_peaks(freqs, H[:, k], lin if amplitude is None else None)
         if amplitude is None:
