@@ -80,10 +80,28 @@ continuation in the amplitude from rest, in steps of first 1/32 of it, each pred
 through the last two solutions, halved on failure and lengthened by half after a quick success.
 Frequencies where it still fails are flagged in ``FrequencyResponse.converged``, with no response
 (a response that cavitates or reaches the end stops may have no periodic answer of few harmonics;
-the Newton iterations spent are in ``FrequencyResponse.iterations``). Converged is the truncated
-problem solved: the truncation error grows with the amplitude (on the test rig at 5 kN*m, 3 %
-with three harmonics, 0.3 % with five), so check a large amplitude with more harmonics. The
-equivalent linear response reported is ``(output's fundamental)/U``.
+the Newton iterations spent are in ``FrequencyResponse.iterations``).
+
+Truncation check. A converged solution of the truncated problem can still be the wrong answer: the
+truncation error grows with the amplitude (on the test rig at 2 Hz, against the sine-driven
+integration, three harmonics are 3 % off at 5 kN*m and 15 % at 7 kN*m). So every point that
+converges with ``H`` harmonics is solved again with ``H +`` :data:`TRUNCATION_STEP` (the samples
+raised in proportion, warm-started from the ``H`` answer padded with zero harmonics, with the
+amplitude continuation as the fallback) and the fundamental (complex) of every requested output is
+compared: a relative change above :data:`TRUNCATION_TOL` (2 %; an output the input barely drives
+is measured against the motion's size, :data:`TRUNCATION_NEGLIGIBLE`) raises the order again, up
+to :data:`TRUNCATION_MAX_HARMONICS` (3, 5, 7, 9). The answer reported is that of the lower of the
+first two successive orders that agree, with that order in ``FrequencyResponse.harmonics`` and
+the relative change in ``FrequencyResponse.truncation_error`` (the estimate of its truncation
+error); a point where no two orders agree, or where a higher order does not converge, has no
+response (NaN, not converged, ``FrequencyResponse.failure`` "truncation" or "newton"). The cost:
+at least one more solve per frequency, from a warm start (on the rig some 8 Newton iterations
+with five harmonics after 29 with three at 3 kN*m), each iteration of order ``H`` a sparse LU of
+``(2H+1)`` blocks and ``8H`` samples of the Jacobian, so the check costs more than the solve it
+checks, and where the truncation matters the escalation can cost ten times the solve (7 kN*m:
+three harmonics 119 iterations, then 18, 373 and 23 at five, seven and nine, and still 3.6 %
+between the last two: not converged). The equivalent linear response reported is
+``(output's fundamental)/U``.
 ``tests/unit/test_frequency.py`` checks it against the steady state of sine-driven integrations
 (:func:`sine_response`).
 """

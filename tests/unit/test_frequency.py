@@ -188,18 +188,66 @@ def test_harmonic_balance_equals_the_sine_transient_at_large_amplitude(rig, lin)
 def test_harmonic_balance_converges_where_the_chambers_cavitate(rig, lin):
     """At 5 kN*m the expanding chambers are drawn down towards vacuum (the pressure's second
     harmonic is some 40 % of its fundamental) and plain Newton from the linear response stalls; the
-    line-searched Newton with continuation in the amplitude converges, to the steady fundamental
-    of the sine-driven integration within 4 % and 2 degrees with three harmonics (0.3 % with five:
-    the rest is the truncation), far from the linear response."""
+    line-searched Newton with continuation in the amplitude converges, far from the linear response.
+    Three harmonics are 3 % off the steady fundamental of the sine-driven integration and five
+    0.3 % (1 degree in phase): the truncation check sees three change by more than 2 % at five, five agree with seven,
+    and the answer is the five-harmonic one."""
     f, U = 2.0, 5e3
     tr = fq.sine_response(rig, "roll_moment", U, f, ["body.roll"], settle_time=3.0)[0]
     H_lin = fq.linear_response(lin, [fq.inputs(rig)["roll_moment"]], [f])[0, lin.outputs.index("body.roll"), 0]
     assert abs(tr - H_lin) > 0.1 * abs(H_lin)
     fr = fq.frequency_response(rig, "roll_moment", ["body.roll"], [f], U, 3, lin=lin)
     assert fr.converged.all() and fr.iterations[0] > 0
+    assert fr.harmonics[0] == 5 and fr.truncation_error[0] < fq.TRUNCATION_TOL and fr.failure[0] == ""
     h = fr.H[0, 0]
-    assert abs(abs(h) - abs(tr)) < 0.04 * abs(tr)
+    assert abs(abs(h) - abs(tr)) < 0.01 * abs(tr) and abs(h - tr) < 0.02 * abs(tr)
     assert abs(np.degrees(np.angle(h / tr))) < 2.0
+
+
+def test_truncation_check_refuses_an_answer_that_changes_with_the_harmonics(rig, lin, monkeypatch):
+    """At 7 kN*m three harmonics converge to an answer 15 % off the sine-driven integration; the
+    truncation check sees it change by 6 % at five harmonics and does not report it. (With the
+    check's ceiling lowered to five to keep the test short: up to nine, measured, the orders still
+    change by 6 %, 6 % and 4 %, and the point is refused as well.)"""
+    f, U = 2.0, 7e3
+    w = 2 * np.pi * f
+    inp = fq.inputs(rig)["roll_moment"]
+    hb = fq.HarmonicBalance(lin, inp, 3)
+    st3, ok3, _ = hb.solve_continued(U, w)
+    assert ok3  # the truncated problem is solved ...
+    tr = fq.sine_response(rig, "roll_moment", U, f, ["body.roll"], settle_time=3.0)[0]
+    h3 = hb.outputs(st3, U, w, ["body.roll"])[0]
+    assert abs(h3 - tr) > 0.1 * abs(tr)  # ... and its answer is wrong
+    monkeypatch.setattr(fq, "TRUNCATION_MAX_HARMONICS", 5)
+    fr = fq.frequency_response(rig, "roll_moment", ["body.roll"], [f], U, 3, lin=lin)
+    assert not fr.converged[0] and np.isnan(fr.H[0, 0])
+    assert fr.failure[0] == "truncation" and fr.harmonics[0] == 0
+    assert fr.truncation_error[0] > 3 * fq.TRUNCATION_TOL
+    d = fr.as_dict()
+    assert d["converged"] == [False] and d["failure"] == ["truncation"]
+    assert d["outputs"]["body.roll"]["magnitude"] == [None]
+
+
+def test_truncation_check_accepts_three_harmonics_at_small_amplitude_for_one_more_solve(rig, lin, tmp_path):
+    """At 1 kN*m three and five harmonics agree at once: no escalation, one more (warm-started)
+    solve, the three-harmonic answer reported with its estimated truncation error."""
+    f, U = 2.0, 1e3
+    w = 2 * np.pi * f
+    hb = fq.HarmonicBalance(lin, fq.inputs(rig)["roll_moment"], 3)
+    st, out, chk = hb.solve_checked(U, w, ["body.roll", "node.left_top.p"])
+    assert chk.orders == [3, 5] and chk.accepted == 3 and chk.failure == ""
+    assert chk.iterations[1] <= chk.iterations[0]  # the warm start: fewer iterations than the first solve
+    assert 0 < chk.error < fq.TRUNCATION_TOL
+    st3, ok3, _ = hb.solve_continued(U, w)
+    np.testing.assert_allclose(out, hb.outputs(st3, U, w, ["body.roll", "node.left_top.p"]), rtol=1e-9)
+    fr = fq.frequency_response(rig, "roll_moment", ["body.roll", "node.left_top.p"], [f], U, 3, lin=lin)
+    assert fr.converged[0] and fr.harmonics[0] == 3 and fr.failure[0] == ""
+    assert fr.truncation_error[0] == pytest.approx(chk.error, rel=1e-6, abs=1e-9)
+    d = json.loads(fr.to_json())
+    assert d["harmonics"] == [3] and d["truncation_error"][0] < fq.TRUNCATION_TOL
+    fr.to_csv(tmp_path / "h.csv")
+    head, row = (tmp_path / "h.csv").read_text().splitlines()[:2]
+    assert head.endswith("harmonics,truncation error [-],failure") and row.split(",")[-3] == "3"
 
 
 def test_newton_is_line_searched_and_the_continuation_adapts_its_step(rig, lin):
