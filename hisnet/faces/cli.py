@@ -1085,6 +1085,16 @@ def cmd_frf(args) -> int:
             f"  warning: the harmonic balance did not converge at {len(bad)} of {len(freqs)} frequencies "
             f"({bad.min():.3g} to {bad.max():.3g} Hz)"
         )
+        trunc = fr.frequencies_hz[[r == "truncation" for r in fr.failure]]
+        if len(trunc):
+            print(
+                f"    at {len(trunc)} of them ({trunc.min():.3g} to {trunc.max():.3g} Hz) the answer changed by more "
+                f"than {fq.TRUNCATION_TOL:.0%} with more harmonics, up to {fq.TRUNCATION_MAX_HARMONICS}: no response"
+            )
+    if fr.harmonics is not None and fr.converged.any():
+        used, err = fr.harmonics[fr.converged], fr.truncation_error[fr.converged]
+        span = f"{used.min()}" if used.min() == used.max() else f"{used.min()} to {used.max()}"
+        print(f"  harmonics used {span}; estimated truncation error at most {float(err.max()):.2%}")
     for name in fr.outputs:
         mag = fr.magnitude(name)
         print(f"  {name} [{fr.unit_of(name)}]: |H| at {freqs[0]:g} Hz {mag[0]:.4g}")
