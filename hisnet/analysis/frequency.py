@@ -97,10 +97,11 @@ error); a point where no two orders agree, or where a higher order does not conv
 response (NaN, not converged, ``FrequencyResponse.failure`` "truncation" or "newton"). The cost:
 at least one more solve per frequency, from a warm start (on the rig some 8 Newton iterations
 with five harmonics after 29 with three at 3 kN*m), each iteration of order ``H`` a sparse LU of
-``(2H+1)`` blocks and ``8H`` samples of the Jacobian, so the check costs more than the solve it
-checks, and where the truncation matters the escalation can cost ten times the solve (7 kN*m:
-three harmonics 119 iterations, then 18, 373 and 23 at five, seven and nine, and still 3.6 %
-between the last two: not converged). The equivalent linear response reported is
+``(2H+1)`` blocks and ``8H`` samples of the Jacobian, so at small amplitude the check costs about
+as much as the solve it checks (fewer iterations, each dearer), and where the truncation matters
+the escalation costs several times the solve (7 kN*m: three harmonics 119 iterations, then 18,
+373 and 23 at five, seven and nine, which still differ by 3.6 %: not converged; 10 kN*m: 138,
+then 459, 22 and 512, 2.2 % between seven and nine: not converged). The equivalent linear response reported is
 ``(output's fundamental)/U``.
 ``tests/unit/test_frequency.py`` checks it against the steady state of sine-driven integrations
 (:func:`sine_response`).

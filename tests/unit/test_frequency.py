@@ -343,3 +343,20 @@ def test_a_harmonic_balance_that_converges_nowhere_fails_and_says_so(tmp_path, c
     assert rc == EXIT_SOLVER, captured
     assert "did not converge at 3 of 3 frequencies" in captured.out
     assert "converged at no frequency" in captured.err and "Traceback" not in captured.err
+
+
+def test_frf_command_says_where_the_truncation_check_refused_the_answer(tmp_path, capsys, monkeypatch):
+    """With a tolerance no two orders can meet, every frequency is refused for its truncation: the
+    command says so and fails (exit 3) rather than printing a response."""
+    from hisnet.faces.cli import EXIT_SOLVER, main
+
+    monkeypatch.setattr(fq, "TRUNCATION_TOL", 0.0)
+    monkeypatch.setattr(fq, "TRUNCATION_MAX_HARMONICS", 3)
+    path = tmp_path / "roll_rig.yaml"
+    path.write_text(RIG)
+    rc = main(["frf", str(path), "-o", "body.roll", "-f", "2:2.2:2", "--amplitude", "1 kN*m", "--harmonics", "1"])
+    captured = capsys.readouterr()
+    assert rc == EXIT_SOLVER, captured
+    assert "did not converge at 2 of 2 frequencies" in captured.out
+    assert "at 2 of them (2 to 2.2 Hz) the answer changed by more than 0% with more harmonics" in captured.out
+    assert "harmonics used" not in captured.out
