@@ -1132,8 +1132,12 @@ def frequency_response(
     else:
         if not (amplitude > 0 and math.isfinite(amplitude)):
             raise ValueError(f"the amplitude must be positive and finite, got {amplitude}")
-        if not 1 <= harmonics <= MAX_HARMONICS:
-            raise ValueError(f"the harmonic balance needs 1 to {MAX_HARMONICS} harmonics, got {harmonics}")
+        most = MAX_HARMONICS - TRUNCATION_STEP  # the truncation check solves each point with more
+        if not 1 <= harmonics <= most:
+            raise ValueError(
+                f"the harmonic balance takes 1 to {most} harmonics ({MAX_HARMONICS} less the "
+                f"{TRUNCATION_STEP} more its truncation check adds), got {harmonics}"
+            )
         hb = HarmonicBalance(lin, inp, harmonics)
         H = np.empty((len(freqs), len(names)), dtype=complex)
         converged = np.zeros(len(freqs), dtype=bool)

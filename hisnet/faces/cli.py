@@ -1373,8 +1373,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     fr.add_argument(
         "--harmonics",
-        type=_whole(1, 50),
-        help="harmonics of the harmonic balance of --amplitude (1 to 50, default 3)",
+        type=_whole(1, 48),  # frequency.MAX_HARMONICS less the TRUNCATION_STEP its check adds
+        help="harmonics of the harmonic balance of --amplitude (1 to 48, default 3)",
     )
     fr.add_argument("--json", action="store_true", help="print the response as JSON (magnitude, phase in deg)")
     fr.add_argument("--csv", help="write frequency, |H| and phase per output to this CSV file")

@@ -303,6 +303,11 @@ def test_frf_command_prints_peaks_and_refuses_bad_arguments(tmp_path, capsys):
     assert main(["frf", str(path), "--amplitude", "3 m"]) == 2
     assert "expected a moment" in capsys.readouterr().err
     assert main(["frf", str(path), "-f", "5:1:10"]) == 2
+    # the truncation check solves each point with two more harmonics than asked, up to the most
+    assert fq.MAX_HARMONICS - fq.TRUNCATION_STEP == 48
+    for h in ("0", "49"):
+        assert main(["frf", str(path), "--amplitude", "1 kN*m", "--harmonics", h, "-f", "1:2:2"]) == 2
+        assert "expected 1 to 48" in capsys.readouterr().err
 
 
 def test_peaks_of_a_one_dof_oscillator():
