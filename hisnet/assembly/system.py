@@ -66,7 +66,7 @@ from hisnet.input.loader import Circuit
 from hisnet.physics.components import EDGE_TYPES, NODE_TYPES
 from hisnet.physics.components.base import Element
 from hisnet.physics.fluid import CAVITY_STIFFNESS, P_ATM
-from hisnet.physics.smooth import ramp, ramp_integral, step
+from hisnet.physics.smooth import ramp_integral, step
 from hisnet.physics.vehicle import STOP_EPS, Mechanics, end_stop_force
 
 #: Newton iterations of the pressure recovery before a node's pressure is given up (NaN)
@@ -700,16 +700,15 @@ class System:
                 friction += f.friction_dissipation(y, qf)
             else:
                 resistive += float(np.sum(qf * self.rho_ref * (h[f.a] - h[f.z])))
+            lost, forced = None, None
             if getattr(f, "n_spools", 0):
-                from hisnet.physics.components.valves import LIFT_EPS
+                from hisnet.physics.components.valves import spool_power
 
-                x, xv = y[f.x], y[f.v]
-                c_tot = f.c + f.c_c * (step(-x, LIFT_EPS) + step(x - f.x_max, LIFT_EPS))
-                spool_damping += float(np.sum(c_tot * xv**2))
                 dp = w.p_all[f.a[f.valve]] - w.p_all[f.z[f.valve]]
-                flow_force += float(np.sum(-f.k_f * f.width * ramp(x, LIFT_EPS) * np.abs(dp) * xv))
-            if hasattr(f, "dissipation"):  # a two-port family's moving parts
+                lost, forced = spool_power(y[f.x], y[f.v], dp, f.c, f.c_c, f.x_max, f.k_f * f.width)
+            elif hasattr(f, "dissipation"):  # a two-port family's moving parts
                 lost, forced = f.dissipation(f.own_states(y), w.p_all[f.a] - w.p_all[f.z])
+            if lost is not None:
                 spool_damping += float(np.sum(lost))
                 flow_force += float(np.sum(forced))
         mech = self.mech

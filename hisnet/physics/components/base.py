@@ -205,11 +205,14 @@ class TwoPortFamily(EdgeFamily):
         return q, ds
 
     def flows(self, w) -> FloatArray:
-        return self.evaluate(w)[0]
+        q, self._rates = self.evaluate(w)
+        return q
 
     def derivatives(self, w, dy) -> None:
+        """The own states' rates of the law evaluated by :meth:`flows` at the same workspace:
+        ``System.rhs`` asks every family for its flows first, then for its derivatives."""
         if self.n_element_states:
-            dy[self.states] = self.evaluate(w)[1].T.ravel()
+            dy[self.states] = self._rates.T.ravel()
 
     def _own_columns(self) -> FloatArray:
         return np.arange(self.states.start, self.states.stop).reshape(len(self), self.n_element_states)

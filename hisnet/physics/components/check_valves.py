@@ -33,11 +33,11 @@ import numpy as np
 
 from hisnet.input.params import nonnegative
 from hisnet.physics.laws import law
-from hisnet.physics.smooth import ramp, ramp_integral, step
+from hisnet.physics.smooth import ramp_integral
 
 from .base import TwoPortFamily, register
 from .orifices import PORTS, TRANSITION_PRESSURE, discharge_coefficient
-from .valves import LIFT_EPS, SPOOL_PARAMS, open_area, spool_acceleration, valve_flow
+from .valves import LIFT_EPS, SPOOL_PARAMS, open_area, spool_acceleration, spool_power, valve_flow
 
 # the entries of the law's parameter row
 (
@@ -159,6 +159,4 @@ class CheckValves(TwoPortFamily):
     def dissipation(self, s, dp):
         """Each poppet's damping loss (W, >= 0) and the power of its steady flow force (W)."""
         P = self.par
-        x, v = s[:, 0], s[:, 1]
-        c = P[:, C] + P[:, C_C] * (step(-x, LIFT_EPS) + step(x - P[:, X_MAX], LIFT_EPS))
-        return c * v**2, -P[:, KF_WIDTH] * ramp(x, LIFT_EPS) * np.abs(dp) * v
+        return spool_power(s[:, 0], s[:, 1], dp, P[:, C], P[:, C_C], P[:, X_MAX], P[:, KF_WIDTH])

@@ -96,6 +96,14 @@ def valve_flow(dp, root, dp_t, cda):
     return root * reg_root(dp, dp_t) * cda
 
 
+def spool_power(x, v, dp, c, c_c, x_max, kf_width):
+    """The power a spool (or poppet) of lift ``x`` and rate ``v`` under the drop ``dp`` loses to its
+    damping and to its seat and stop contacts' damping (W, >= 0), and the power of its steady flow
+    force (W, either sign): the two non-conservative terms of :func:`spool_acceleration`."""
+    c_tot = c + c_c * (step(-x, LIFT_EPS) + step(x - x_max, LIFT_EPS))
+    return c_tot * v**2, -kf_width * ramp(x, LIFT_EPS) * np.abs(dp) * v
+
+
 @register("edge", "damper_valve")
 class DamperValves(EdgeFamily):
     """Bleed orifice plus one-way spool valves for each flow direction."""
