@@ -105,6 +105,18 @@ then 459, 22 and 512, 2.2 % between seven and nine: not converged). The equivale
 ``(output's fundamental)/U``.
 ``tests/unit/test_frequency.py`` checks it against the steady state of sine-driven integrations
 (:func:`sine_response`).
+
+Where the balance has no answer: the periodic steady state by integration. On the shipped half
+car at 20 kN*m and 2 Hz the balance fails at three harmonics (266 Newton iterations, the
+continuation stalling near 11.5 kN*m), and again warm-started from the true periodic state (306
+iterations; nine harmonics had not converged after 20 minutes): the spools slam on their seats
+every cycle, which few harmonics cannot hold. So
+``method="auto"`` (the default) answers such a frequency by :func:`periodic_response`: hisnet's
+own run under the sine, one period at a time after a settling time until the fundamental stops
+changing (:data:`PERIODIC_TOL`), projected on ``exp(j*omega*t)``. It is exact to the integration's
+tolerance (against :func:`sine_response` within 5e-6 there) and costs the settling time: 6
+periods, 108,000 steps and 15 s at that point (the seats hold the step short, issue 21).
+``FrequencyResponse.method`` says per frequency which method answered.
 """
 
 from __future__ import annotations
@@ -983,13 +995,19 @@ class FrequencyResponse:
     harmonics: FloatArray | None = None  # per frequency, harmonic balance only: the order accepted (0: none)
     truncation_error: FloatArray | None = None  # per frequency: the change to the next order (NaN: none)
     failure: list | None = None  # per frequency, harmonic balance only: "", "newton" or "truncation"
+    #: per frequency, with an amplitude: which method answered ("harmonic_balance", "time_domain", "": none)
+    method: list | None = None
+    periods: FloatArray | None = None  # per frequency: periods integrated by the time-domain method (0: none)
+    periodic_change: FloatArray | None = None  # per frequency: its last period-to-period change (NaN: none)
     peaks: dict = field(default_factory=dict)
 
     @property
     def basis(self) -> str:
         if self.amplitude is None:
             return "linearisation at static equilibrium (small amplitude)"
-        return f"harmonic balance at an input amplitude of {self.amplitude:g} {self.input_unit}"
+        used = sorted({m for m in (self.method or ["harmonic_balance"]) if m})
+        how = " and ".join(m.replace("_", " ") for m in used) or "harmonic balance"
+        return f"{how} at an input amplitude of {self.amplitude:g} {self.input_unit}"
 
     def response(self, output: str) -> FloatArray:
         return self.H[:, self.outputs.index(output)]
@@ -1022,6 +1040,9 @@ class FrequencyResponse:
             "harmonics": None if self.harmonics is None else [int(k) for k in self.harmonics],
             "truncation_error": None if self.truncation_error is None else [_num(v) for v in self.truncation_error],
             "failure": None if self.failure is None else [str(r) for r in self.failure],
+            "method": None if self.method is None else [str(m) for m in self.method],
+            "periods": None if self.periods is None else [int(k) for k in self.periods],
+            "periodic_change": None if self.periodic_change is None else [_num(v) for v in self.periodic_change],
             "outputs": {
                 name: {
                     "unit": self.unit_of(name),
@@ -1055,7 +1076,7 @@ class FrequencyResponse:
                 head += [f"|{name}| [{self.unit_of(name)}]", f"phase({name}) [deg]"]
             hb = self.harmonics is not None
             if hb:
-                head += ["harmonics", "truncation error [-]", "failure"]
+                head += ["harmonics", "truncation error [-]", "failure", "method", "periods"]
             w.writerow(head)
             cols = [self.frequencies_hz]
             for name in self.outputs:
@@ -1064,6 +1085,7 @@ class FrequencyResponse:
                 cells = [f"{v:.9g}" for v in row]
                 if hb:
                     cells += [str(int(self.harmonics[i])), f"{self.truncation_error[i]:.3g}", self.failure[i]]
+                    cells += [self.method[i] if self.method else "", str(int(self.periods[i])) if self.method else "0"]
                 w.writerow(cells)
 
 
@@ -1078,6 +1100,8 @@ MAX_FREQUENCIES = 100_000
 MAX_FREQUENCY_HZ = 1e6
 #: the most harmonics of the harmonic balance (its Newton system grows with their square)
 MAX_HARMONICS = 50
+#: the ways to the amplitude-dependent response (:func:`frequency_response`)
+AMPLITUDE_METHODS = ("auto", "harmonic_balance", "time_domain")
 
 
 def frequency_grid(start: float = 0.1, stop: float = 30.0, n: int = 400) -> FloatArray:
@@ -1100,6 +1124,7 @@ def frequency_response(
     amplitude: float | None = None,
     harmonics: int = 3,
     lin: Linearisation | None = None,
+    method: str = "auto",
 ) -> FrequencyResponse:
     """Response of ``outputs`` (names or patterns; default the body's displacements) to ``input``
     (a name of :func:`inputs`) at ``frequencies`` (Hz; default 400 from 0.1 to 30 Hz).
@@ -1108,6 +1133,11 @@ def frequency_response(
     e.g. 20e3 for 20 kN*m): the harmonic-balance response at that input amplitude, with
     ``harmonics`` harmonics or more (the truncation check, :meth:`HarmonicBalance.solve_checked`),
     per unit input (the fundamental over the amplitude).
+
+    ``method`` (with ``amplitude``): ``harmonic_balance``; ``time_domain``, the periodic steady
+    state by integration (:func:`periodic_response`) at every frequency; ``auto`` (the default),
+    the harmonic balance, and the integration at each frequency where the balance has no answer.
+    ``FrequencyResponse.method`` says per frequency which one answered.
     """
     inps = inputs(system)
     if input not in inps:
@@ -1138,8 +1168,13 @@ def frequency_response(
                 f"the harmonic balance takes 1 to {most} harmonics ({MAX_HARMONICS} less the "
                 f"{TRUNCATION_STEP} more its truncation check adds), got {harmonics}"
             )
+        if method not in AMPLITUDE_METHODS:
+            raise ValueError(f"unknown method {method!r}; choose one of {', '.join(AMPLITUDE_METHODS)}")
         hb = HarmonicBalance(lin, inp, harmonics)
-        H = np.empty((len(freqs), len(names)), dtype=complex)
+        H = np.full((len(freqs), len(names)), np.nan, dtype=complex)
+        answered_by = [""] * len(freqs)
+        periods = np.zeros(len(freqs), dtype=int)
+        periodic_change = np.full(len(freqs), np.nan)
         converged = np.zeros(len(freqs), dtype=bool)
         iterations = np.zeros(len(freqs), dtype=int)
         orders = np.zeros(len(freqs), dtype=int)
@@ -1152,20 +1187,31 @@ def frequency_response(
                 raise ValueError("the harmonic balance needs frequencies above zero")
             # continuation along the grid: the previous frequency's answer (at the order asked for)
             # is the first guess
-            guess = st if st_ok else None
-            st, H[i], chk = hb.solve_checked(amplitude, w, names, guess)
-            st_ok = not (chk.failure == "newton" and len(chk.orders) == 1)  # the order asked for converged
-            # a frequency without a periodic answer, or whose answer changes with the truncation,
-            # has no response to report (H is NaN there)
-            converged[i] = chk.accepted is not None
-            iterations[i] = sum(chk.iterations)
-            orders[i] = chk.accepted or 0
-            trunc[i] = chk.error
-            failure[i] = chk.failure
+            if method != "time_domain":
+                guess = st if st_ok else None
+                st, H[i], chk = hb.solve_checked(amplitude, w, names, guess)
+                st_ok = not (chk.failure == "newton" and len(chk.orders) == 1)  # the order asked for converged
+                # a frequency without a periodic answer, or whose answer changes with the
+                # truncation, has no harmonic-balance response (H is NaN there)
+                converged[i] = chk.accepted is not None
+                iterations[i] = sum(chk.iterations)
+                orders[i] = chk.accepted or 0
+                trunc[i] = chk.error
+                failure[i] = chk.failure
+                if converged[i]:
+                    answered_by[i] = "harmonic_balance"
+            if not converged[i] and method != "harmonic_balance":
+                ans = periodic_response(system, inp, amplitude, fhz, names)
+                periods[i], periodic_change[i] = ans.periods, ans.change
+                if ans.periodic:
+                    H[i], converged[i], answered_by[i] = ans.H, True, "time_domain"
+                else:
+                    failure[i] = (failure[i] + "; " if failure[i] else "") + ans.failure
     fr = FrequencyResponse(system.circuit.name, input, inp.unit, names, units, freqs, H, amplitude, converged)
     fr.iterations = iterations
     if amplitude is not None:
         fr.harmonics, fr.truncation_error, fr.failure = orders, trunc, failure
+        fr.method, fr.periods, fr.periodic_change = answered_by, periods, periodic_change
     for k, nm in enumerate(names):
         fr.peaks[nm] = find_peaks(freqs, H[:, k], lin if amplitude is None else None)
         if amplitude is None:
@@ -1196,6 +1242,142 @@ def _dominant_pole(lin: Linearisation, inp: Input, row: int, pk: Peak) -> None:
     i = int(np.argmax(share))
     pk.pole_frequency_hz = float(abs(lam[i]) / (2 * np.pi))
     pk.pole_damping_ratio = float(-lam[i].real / abs(lam[i]))
+
+
+# -- periodic steady state by integration -----------------------------------------------------------
+#: samples per period of the periodic steady state found by integration (enough for the
+#: fundamental of a response whose harmonics decay: the projection is exact to aliasing of order 63)
+PERIODIC_SAMPLES = 64
+#: relative change of the outputs' fundamental from one period to the next below which the
+#: integrated response counts as periodic (the free motion left by the start has decayed)
+PERIODIC_TOL = 2e-3
+#: periods integrated before the first periodicity test, and the longest run (periods; and seconds)
+PERIODIC_SETTLE = 6
+PERIODIC_MAX_PERIODS = 200
+PERIODIC_MAX_TIME = 30.0
+
+
+class _DrivenScenario:
+    """The run of one input driven by ``Re(U*exp(j*omega*t))`` (real unit patterns; a complex road
+    weight delays a contact's drive), switched on along a raised cosine over the first period
+    when ``ramp``: the interface of :class:`hisnet.input.scenarios.Scenario` that the integrator
+    and its invariant checks read (loads, source flows and road read at every time)."""
+
+    start = "rest"
+    lateral: list = []
+
+    def __init__(self, system, inp: Input, U: float, omega: float, periods: int, ramp: bool):
+        self.name = f"{inp.name} at {U:g} {inp.unit}, {omega / (2 * np.pi):g} Hz"
+        self.inp, self.U, self.w, self.ramp = inp, U, omega, ramp
+        self.T = 2 * np.pi / omega
+        self.end_time = periods * self.T
+        self.output_interval = self.T / PERIODIC_SAMPLES
+        self.road_w = np.asarray(inp.road)
+        self.road = {"driven": True} if np.any(self.road_w != 0) else {}
+        self.flows = {n: None for n, q in zip(system.source_names, inp.q_src) if q != 0}
+        self.corners = list(system.mech.corner_names)
+
+    def drive(self, t: float) -> tuple[complex, complex]:
+        """``u_c(t)`` (complex; the drive is its real part) and its rate."""
+        e = np.exp(1j * self.w * t) * self.U
+        if not self.ramp or t >= self.T:
+            return e, 1j * self.w * e
+        env = 0.5 * (1 - math.cos(math.pi * t / self.T))
+        denv = 0.5 * math.pi / self.T * math.sin(math.pi * t / self.T)
+        return env * e, (denv + 1j * self.w * env) * e
+
+    def breakpoints(self) -> list[float]:
+        return [self.T] if self.ramp and self.T < self.end_time else []
+
+    def loads_vary(self) -> bool:
+        return True
+
+    def load_input(self, t, n_dof=None, piece=None):
+        return self.inp.f_ext * self.drive(t)[0].real
+
+    generalised_loads = load_input
+
+    def source_flows(self, t, names=None, piece=None):
+        return self.inp.q_src * self.drive(t)[0].real
+
+    def road_input(self, t, corners=None, piece=None):
+        if not self.road:
+            return None
+        u, ud = self.drive(t)
+        return (self.road_w * u).real, (self.road_w * ud).real
+
+
+@dataclass
+class PeriodicAnswer:
+    """The integrated periodic steady state at one frequency: the outputs' fundamentals per unit
+    input (NaN when not found), whether the run became periodic, the periods integrated, the last
+    period-to-period change of the fundamentals, the solver steps and a failure message."""
+
+    H: FloatArray
+    periodic: bool
+    periods: int
+    change: float
+    steps: int
+    failure: str = ""
+
+
+def periodic_response(system, inp: Input, U: float, frequency_hz: float, names: list[str], rtol: float = 1e-6):
+    """The periodic steady state under ``u = U cos(omega t)`` of ``inp`` found by integration:
+    hisnet's own run (:func:`hisnet.run.solve.integrate_scenario`, CVODE on the compiled
+    right-hand side, with its invariant checks) from the static equilibrium, the input switched on
+    along a raised cosine over the first period, for :data:`PERIODIC_SETTLE` periods and then one
+    period at a time until the fundamentals of ``names`` over the last period change by less than
+    :data:`PERIODIC_TOL` from the period before (relative to the largest of them, so an output the
+    input barely drives does not hold it up), at most :data:`PERIODIC_MAX_PERIODS` periods and
+    :data:`PERIODIC_MAX_TIME` s. Each fundamental is the projection of :data:`PERIODIC_SAMPLES`
+    samples of one period on ``exp(j*omega*t)``, over ``U``.
+
+    This is the amplitude-dependent response where a truncated harmonic balance has no answer
+    (spools slamming on their seats, lines cavitating): exact to the integration's tolerance, at
+    the cost of the settling time. A response that does not become periodic (a subharmonic or
+    chaotic one) is reported so, with the fundamental of the last period."""
+    from hisnet.run.solve import SolverOptions, integrate_scenario
+
+    w = 2 * np.pi * frequency_hz
+    rhs = _fast_rhs(system)
+    extra = _Extra(system)
+    y0, _ = static_equilibrium(system)
+    all_names = list(_state_channels(system, y0)[0]) + extra.names
+    idx = [all_names.index(nm) for nm in names]
+    opts = SolverOptions(rtol=rtol)
+    n = PERIODIC_SAMPLES
+    y, done, steps, prev, first = y0, 0, 0, None, True
+    change, fund = math.inf, np.full(len(names), np.nan, dtype=complex)
+    while True:
+        chunk = PERIODIC_SETTLE if first else 1
+        sc = _DrivenScenario(system, inp, U, w, chunk, ramp=first)
+        t, Y, st = integrate_scenario(system, sc, opts, y0=y)
+        steps += st.steps
+        if not st.success:
+            return PeriodicAnswer(fund, False, done, change, steps, f"the integration failed: {st.message}")
+        done += chunk
+        first = False
+        y = Y[-1]
+        for k in range(chunk):  # each period of this chunk in turn
+            rows = slice(k * n, (k + 1) * n)
+            tk, Yk = t[rows], Y[rows]
+            U_c = np.array([sc.drive(tt) for tt in tk])
+            ZR = np.real(np.outer(U_c[:, 0], sc.road_w))
+            ZRD = np.real(np.outer(U_c[:, 1], sc.road_w))
+            F = np.outer(U_c[:, 0].real, inp.f_ext)
+            Q = np.outer(U_c[:, 0].real, inp.q_src)
+            DY = np.array([rhs(0.0, Yk[m], F[m], Q[m], (ZR[m], ZRD[m])) for m in range(n)])
+            V = output_samples(system, Yk, DY, ZR, ZRD, extra)[:, idx]
+            fund = 2 * (V * np.exp(-1j * w * tk)[:, None]).mean(axis=0) / U
+            if prev is not None:
+                ref = max(float(np.max(np.abs(fund))), 1e-300)
+                change = float(np.max(np.abs(fund - prev))) / ref
+            prev = fund
+        if change <= PERIODIC_TOL:
+            return PeriodicAnswer(fund, True, done, change, steps)
+        if done >= PERIODIC_MAX_PERIODS or done / frequency_hz >= PERIODIC_MAX_TIME:
+            msg = f"not periodic after {done} periods: the fundamental still changes {change:.2%} a period"
+            return PeriodicAnswer(np.full(len(names), np.nan, dtype=complex), False, done, change, steps, msg)
 
 
 # -- time-domain check -----------------------------------------------------------------------------

@@ -1045,6 +1045,12 @@ def cmd_frf(args) -> int:
 
     if args.harmonics is not None and args.amplitude is None:
         raise InputError("--harmonics sets the harmonic balance of --amplitude: give --amplitude too")
+    if args.method is not None and args.amplitude is None:
+        raise InputError("--method chooses how the response at --amplitude is found: give --amplitude too")
+    if args.method is None:
+        args.method = "auto"
+    if args.harmonics is not None and args.method == "time_domain":
+        raise InputError("--harmonics sets the harmonic balance, which --method time_domain does not use")
     if args.frequencies is None:  # the harmonic balance costs some Newton iterations per frequency
         args.frequencies = "0.1:30:400" if args.amplitude is None else "0.3:20:40"
     freqs = _parse_frequencies("--frequencies", args.frequencies)
@@ -1067,7 +1073,9 @@ def cmd_frf(args) -> int:
         if not (amplitude > 0 and math.isfinite(amplitude)):
             raise InputError(f"--amplitude: expected a positive amplitude of {inp.name}, got {args.amplitude!r}")
     try:
-        fr = fq.frequency_response(system, inp.name, args.output, freqs, amplitude, args.harmonics or 3)
+        fr = fq.frequency_response(
+            system, inp.name, args.output, freqs, amplitude, args.harmonics or 3, method=args.method
+        )
     except KeyError as exc:
         raise InputError(f"--output: {exc.args[0]}") from None
     failures: list[str] = []
@@ -1079,11 +1087,21 @@ def cmd_frf(args) -> int:
         print(fr.to_json())
         return _failed_writes(failures)
     print(f"{fr.circuit}: {fr.input} [{fr.input_unit}] -> {len(fr.outputs)} outputs, {fr.basis}")
+    if fr.method is not None:
+        by_td = fr.frequencies_hz[[m == "time_domain" for m in fr.method]]
+        if len(by_td):
+            most = int(max(p for p, m in zip(fr.periods, fr.method) if m == "time_domain"))
+            lead = "the harmonic balance had no answer there, so " if args.method == "auto" else ""
+            print(
+                f"  at {len(by_td)} of {len(freqs)} frequencies ({by_td.min():.3g} to {by_td.max():.3g} Hz) "
+                f"{lead}the response is the periodic steady state of an integration (at most {most} periods)"
+            )
     if fr.converged is not None and not fr.converged.all():
         bad = fr.frequencies_hz[~fr.converged]
+        what = {"auto": "neither the harmonic balance nor the integration", "time_domain": "the integration"}
         print(
-            f"  warning: the harmonic balance did not converge at {len(bad)} of {len(freqs)} frequencies "
-            f"({bad.min():.3g} to {bad.max():.3g} Hz)"
+            f"  warning: {what.get(args.method, 'the harmonic balance')} found no periodic answer at "
+            f"{len(bad)} of {len(freqs)} frequencies ({bad.min():.3g} to {bad.max():.3g} Hz)"
         )
         trunc = fr.frequencies_hz[[r == "truncation" for r in fr.failure]]
         if len(trunc):
@@ -1091,8 +1109,9 @@ def cmd_frf(args) -> int:
                 f"    at {len(trunc)} of them ({trunc.min():.3g} to {trunc.max():.3g} Hz) the answer changed by more "
                 f"than {fq.TRUNCATION_TOL:.0%} with more harmonics, up to {fq.TRUNCATION_MAX_HARMONICS}: no response"
             )
-    if fr.harmonics is not None and fr.converged.any():
-        used, err = fr.harmonics[fr.converged], fr.truncation_error[fr.converged]
+    by_hb = [m == "harmonic_balance" for m in fr.method or []]
+    if fr.harmonics is not None and any(by_hb):
+        used, err = fr.harmonics[by_hb], fr.truncation_error[by_hb]
         span = f"{used.min()}" if used.min() == used.max() else f"{used.min()} to {used.max()}"
         print(f"  harmonics used {span}; estimated truncation error at most {float(err.max()):.2%}")
     for name in fr.outputs:
@@ -1106,8 +1125,8 @@ def cmd_frf(args) -> int:
             print(f"    peak {pk.frequency_hz:.3f} Hz, |H| {pk.magnitude:.4g}, half-power zeta {z}{pole}")
     if fr.converged is not None and not fr.converged.any() and not failures:
         print(
-            "error: the harmonic balance converged at no frequency, so there is no response to report; "
-            "try a smaller --amplitude or more --harmonics, or the linear response (no --amplitude)",
+            "error: no periodic answer at any frequency, so there is no response to report; try a smaller "
+            "--amplitude, more --harmonics or --method auto, or the linear response (no --amplitude)",
             file=sys.stderr,
         )
         return EXIT_SOLVER
@@ -1375,6 +1394,13 @@ def build_parser() -> argparse.ArgumentParser:
         "--harmonics",
         type=_whole(1, 48),  # frequency.MAX_HARMONICS less the TRUNCATION_STEP its check adds
         help="harmonics of the harmonic balance of --amplitude (1 to 48, default 3)",
+    )
+    fr.add_argument(
+        "--method",
+        choices=("auto", "harmonic_balance", "time_domain"),
+        help="how the response at --amplitude is found: the harmonic balance, the periodic steady state of an "
+        "integration (slower, exact to its tolerance), or auto (the default): the balance, and the integration "
+        "where the balance has no answer",
     )
     fr.add_argument("--json", action="store_true", help="print the response as JSON (magnitude, phase in deg)")
     fr.add_argument("--csv", help="write frequency, |H| and phase per output to this CSV file")

@@ -219,7 +219,7 @@ def test_truncation_check_refuses_an_answer_that_changes_with_the_harmonics(rig,
     h3 = hb.outputs(st3, U, w, ["body.roll"])[0]
     assert abs(h3 - tr) > 0.1 * abs(tr)  # ... and its answer is wrong
     monkeypatch.setattr(fq, "TRUNCATION_MAX_HARMONICS", 5)
-    fr = fq.frequency_response(rig, "roll_moment", ["body.roll"], [f], U, 3, lin=lin)
+    fr = fq.frequency_response(rig, "roll_moment", ["body.roll"], [f], U, 3, lin=lin, method="harmonic_balance")
     assert not fr.converged[0] and np.isnan(fr.H[0, 0])
     assert fr.failure[0] == "truncation" and fr.harmonics[0] == 0
     assert fr.truncation_error[0] > 3 * fq.TRUNCATION_TOL
@@ -247,7 +247,8 @@ def test_truncation_check_accepts_three_harmonics_at_small_amplitude_for_one_mor
     assert d["harmonics"] == [3] and d["truncation_error"][0] < fq.TRUNCATION_TOL
     fr.to_csv(tmp_path / "h.csv")
     head, row = (tmp_path / "h.csv").read_text().splitlines()[:2]
-    assert head.endswith("harmonics,truncation error [-],failure") and row.split(",")[-3] == "3"
+    assert head.endswith("harmonics,truncation error [-],failure,method,periods")
+    assert row.split(",")[-5] == "3" and row.split(",")[-2:] == ["harmonic_balance", "0"]
 
 
 def test_newton_is_line_searched_and_the_continuation_adapts_its_step(rig, lin):
@@ -343,11 +344,26 @@ def test_a_harmonic_balance_that_converges_nowhere_fails_and_says_so(tmp_path, c
     monkeypatch.setattr(fq.HarmonicBalance, "residual", nowhere)
     path = tmp_path / "roll_rig.yaml"
     path.write_text(RIG)
-    rc = main(["frf", str(path), "-o", "body.roll", "-f", "1:3:3", "--amplitude", "2 kN*m", "--harmonics", "1"])
+    rc = main(
+        [
+            "frf",
+            str(path),
+            "-o",
+            "body.roll",
+            "-f",
+            "1:3:3",
+            "--amplitude",
+            "2 kN*m",
+            "--harmonics",
+            "1",
+            "--method",
+            "harmonic_balance",
+        ]
+    )
     captured = capsys.readouterr()
     assert rc == EXIT_SOLVER, captured
-    assert "did not converge at 3 of 3 frequencies" in captured.out
-    assert "converged at no frequency" in captured.err and "Traceback" not in captured.err
+    assert "the harmonic balance found no periodic answer at 3 of 3 frequencies" in captured.out
+    assert "no periodic answer at any frequency" in captured.err and "Traceback" not in captured.err
 
 
 def test_frf_command_says_where_the_truncation_check_refused_the_answer(tmp_path, capsys, monkeypatch):
@@ -359,9 +375,86 @@ def test_frf_command_says_where_the_truncation_check_refused_the_answer(tmp_path
     monkeypatch.setattr(fq, "TRUNCATION_MAX_HARMONICS", 3)
     path = tmp_path / "roll_rig.yaml"
     path.write_text(RIG)
-    rc = main(["frf", str(path), "-o", "body.roll", "-f", "2:2.2:2", "--amplitude", "1 kN*m", "--harmonics", "1"])
+    rc = main(
+        [
+            "frf",
+            str(path),
+            "-o",
+            "body.roll",
+            "-f",
+            "2:2.2:2",
+            "--amplitude",
+            "1 kN*m",
+            "--harmonics",
+            "1",
+            "--method",
+            "harmonic_balance",
+        ]
+    )
     captured = capsys.readouterr()
     assert rc == EXIT_SOLVER, captured
-    assert "did not converge at 2 of 2 frequencies" in captured.out
+    assert "the harmonic balance found no periodic answer at 2 of 2 frequencies" in captured.out
     assert "at 2 of them (2 to 2.2 Hz) the answer changed by more than 0% with more harmonics" in captured.out
     assert "harmonics used" not in captured.out
+
+
+def test_where_the_harmonic_balance_refuses_the_integration_answers_like_the_sine_transient(rig, lin):
+    """At 7 kN*m the truncation check refuses every harmonic-balance answer (above); ``auto``
+    then finds the periodic steady state by hisnet's own run (CVODE on the compiled right-hand
+    side, rtol 1e-6) and reports it, flagged, within 0.5 % of the independent sine-driven
+    integration (its own CVODE, dense Jacobian, rtol 1e-8) in magnitude and 0.5 degree in phase."""
+    f, U = 2.0, 7e3
+    tr = fq.sine_response(rig, "roll_moment", U, f, ["body.roll"], settle_time=3.0)[0]
+    hb_only = fq.frequency_response(rig, "roll_moment", ["body.roll"], [f], U, 3, lin=lin, method="time_domain")
+    assert hb_only.method == ["time_domain"] and hb_only.converged[0] and hb_only.iterations[0] == 0
+    h = hb_only.H[0, 0]
+    assert abs(abs(h) - abs(tr)) < 5e-3 * abs(tr)
+    assert abs(np.degrees(np.angle(h / tr))) < 0.5
+    assert fq.PERIODIC_SETTLE <= hb_only.periods[0] < fq.PERIODIC_MAX_PERIODS
+    assert hb_only.periodic_change[0] <= fq.PERIODIC_TOL
+    assert "time domain" in hb_only.basis
+
+
+def test_auto_falls_back_to_the_integration_and_says_which_method_answered(rig, lin, monkeypatch):
+    """``auto`` answers a refused harmonic-balance point by integration and keeps the balance's
+    reason; the JSON says per frequency which method answered. At 1 kN*m, where the balance's
+    three and five harmonics agree, the two methods agree within the truncation tolerance."""
+    hb = fq.frequency_response(rig, "roll_moment", ["body.roll"], [2.0], 1e3, 3, lin=lin)
+    assert hb.method == ["harmonic_balance"] and hb.periods[0] == 0
+    tol = fq.TRUNCATION_TOL
+    monkeypatch.setattr(fq, "TRUNCATION_TOL", 0.0)  # no two orders agree: the balance refuses
+    monkeypatch.setattr(fq, "TRUNCATION_MAX_HARMONICS", 3)
+    fr = fq.frequency_response(rig, "roll_moment", ["body.roll"], [2.0], 1e3, 1, lin=lin)
+    assert fr.converged[0] and fr.method == ["time_domain"] and fr.failure[0] == "truncation"
+    assert abs(fr.H[0, 0] - hb.H[0, 0]) < tol * abs(hb.H[0, 0])
+    d = json.loads(fr.to_json())
+    assert d["method"] == ["time_domain"] and d["periods"][0] >= fq.PERIODIC_SETTLE
+
+
+def test_a_response_that_does_not_settle_is_not_reported(rig, monkeypatch):
+    """A run whose fundamental keeps changing from period to period (here: a tolerance no run
+    meets, within a few periods) has no periodic answer: NaN, not periodic, and the reason."""
+    monkeypatch.setattr(fq, "PERIODIC_TOL", 0.0)
+    monkeypatch.setattr(fq, "PERIODIC_MAX_PERIODS", fq.PERIODIC_SETTLE + 2)
+    ans = fq.periodic_response(rig, fq.inputs(rig)["roll_moment"], 1e3, 2.0, ["body.roll"])
+    assert not ans.periodic and np.isnan(ans.H).all() and ans.periods == fq.PERIODIC_SETTLE + 2
+    assert "not periodic after 8 periods" in ans.failure and ans.change > 0
+
+
+def test_frf_command_answers_by_integration_and_refuses_mixed_options(tmp_path, capsys):
+    from hisnet.faces.cli import main
+
+    path = tmp_path / "roll_rig.yaml"
+    path.write_text(RIG)
+    rc = main(
+        ["frf", str(path), "-o", "body.roll", "-f", "1.5:2.5:2", "--amplitude", "1 kN*m", "--method", "time_domain"]
+    )
+    out = capsys.readouterr().out
+    assert rc == 0, out
+    assert "at 2 of 2 frequencies (1.5 to 2.5 Hz) the response is the periodic steady state of an integration" in out
+    assert "time domain at an input amplitude of 1000 N*m" in out
+    assert main(["frf", str(path), "-f", "1:2:2", "--method", "time_domain"]) == 2
+    assert "give --amplitude too" in capsys.readouterr().err
+    bad = ["--amplitude", "1 kN*m", "--method", "time_domain", "--harmonics", "3"]
+    assert main(["frf", str(path), "-f", "1:2:2", *bad]) == 2
+    assert "does not use" in capsys.readouterr().err
