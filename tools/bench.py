@@ -27,6 +27,7 @@ full run keeps their sections too):
 
     python tools/bench.py --scaling            # wall time, rhs calls, steps against size (minutes)
     python tools/bench.py --pipe-models        # each pipe model on the paper's transients (~20 min)
+    python tools/bench.py --ride               # the full car on a class C road for 60 s (an hour and more)
 
 ``--scaling`` runs the half car's roll pulse with 4 to 64 segments per pipe, and the half car, the
 full car and the three-axle car (circuits/triaxle.yaml) at their shipped 4 segments, each to
@@ -777,6 +778,9 @@ def main(argv=None) -> int:
     ap.add_argument("--pipe-model-cases", default=",".join(PIPE_MODEL_CASES), help="cases timed per pipe model")
     ap.add_argument("--startup", action="store_true", help="only the command line's start-up times (own section)")
     ap.add_argument("--startup-repeats", type=int, default=7, help="timed runs per start-up command")
+    ap.add_argument("--ride", action="store_true", help="only the ride benchmark (its own section)")
+    ap.add_argument("--ride-end-time", type=float, default=60.0, help="simulated seconds of the ride benchmark")
+    ap.add_argument("--ride-tight-rtol", type=float, default=1e-6, help="tolerance of the ride benchmark's reference")
     ap.add_argument("--reference-rtol", type=float, default=1e-8, help="tolerance of the accuracy reference")
     ap.add_argument("--out", default=str(ROOT / "docs" / "benchmarks.md"))
     ap.add_argument("--json", help="also write the raw numbers here")
@@ -789,6 +793,8 @@ def main(argv=None) -> int:
     command = " ".join(pinned + [command])  # a thread limit is part of how the numbers were taken
     if args.startup:
         return startup_study(args, command.strip())
+    if args.ride:
+        return ride_study(args, command.strip())
     if args.scaling or args.pipe_models:
         return studies(args, command.strip())
     results = []
@@ -803,6 +809,94 @@ def main(argv=None) -> int:
     if args.json:
         Path(args.json).write_text(json.dumps({"results": results, "scaling": scaling}, indent=2, default=str))
     print(f"wrote {args.out}")
+    return 0
+
+
+RIDE_HEADING = "## Ride on a rough road"
+#: the ride benchmark of issue 18: the full car on a class C road at 20 m/s
+RIDE_CASE = ("circuits/fullcar.yaml", "road_class_c_20ms")
+
+
+def _ride_run(system, scenario, options) -> tuple[dict, object]:
+    from hisnet.run.solve import simulate
+
+    rhs_backend(system, options.backend)  # compiled (or loaded from numba's cache) before the clock starts
+    t0 = time.perf_counter()
+    result = simulate(system, scenario, options)
+    wall = time.perf_counter() - t0
+    st = result.solver
+    if st["status"] != "success":
+        raise RuntimeError(f"the ride run failed: {st['message']}")
+    return {"wall": wall, "steps": int(st["steps"]), "nfev": int(st["nfev"]), "rtol": options.rtol}, result
+
+
+def _ride_numbers(figs: dict) -> dict[str, float]:
+    """The figures the ride study compares: weighted RMS per comfort channel, dynamic tyre load
+    over static per corner, suspension travel RMS per corner."""
+    out = {f"{ch} weighted rms": f["weighted_rms"] for ch, f in figs["comfort"].items()}
+    out.update({f"tyre {c} dynamic/static": f["dynamic_over_static"] for c, f in figs["tyres"].items()})
+    out.update({f"travel {c} rms": f["rms"] for c, f in figs["suspension"].items()})
+    return out
+
+
+def ride_study(args, command: str) -> int:
+    """--ride: the full car on the class C road at 20 m/s for ``--ride-end-time`` (60 s): wall time
+    and steps at the circuit's solver settings, and the ride figures' (:func:`hisnet.analysis.ride.ride_figures`)
+    and the accelerations' agreement with a run at ``--ride-tight-rtol``; its own section of ``--out``."""
+    from hisnet.analysis.ride import ride_figures
+    from hisnet.run.solve import SolverOptions
+
+    out = Path(args.out)
+    before = os.getloadavg()
+    circuit_path, name = RIDE_CASE
+    circuit = hisnet.load(ROOT / circuit_path)
+    system = hisnet.assemble(circuit)
+    scenario = circuit.scenario(name)
+    scenario.end_time = args.ride_end_time
+    base = SolverOptions.from_circuit(circuit)
+    runs = {}
+    for label, opts in (("default", base), ("tight", SolverOptions.from_circuit(circuit, rtol=args.ride_tight_rtol))):
+        print(f"== ride: {label} (rtol {opts.rtol:g}) to t = {scenario.end_time:g} s", flush=True)
+        stats, result = _ride_run(system, scenario, opts)
+        stats["figures"] = _ride_numbers(ride_figures(result))
+        runs[label] = (stats, result)
+        print(f"   {stats['wall']:.1f} s wall, {stats['steps']} steps", flush=True)
+    (d, rd), (tt, rt) = runs["default"], runs["tight"]
+    rows = []
+    for key, ref in tt["figures"].items():
+        v = d["figures"][key]
+        rows.append(f"| {key} | {v:.5g} | {ref:.5g} | {abs(v - ref) / abs(ref):.2e} |")
+    record = []
+    for ch in ("body.bounce.ddot", "body.roll.ddot", "body.pitch.ddot"):
+        a, b = np.asarray(rd[ch]), np.asarray(rt[ch])
+        record.append(f"{ch} {float(np.max(np.abs(a - b)) / np.max(np.abs(b))):.2e}")
+    load = load_text(before, os.getloadavg())
+    sim = scenario.end_time
+    lines = [
+        RIDE_HEADING,
+        "",
+        f"Reproduce: `{command}`. `{name}` of `{circuit_path}` (issue 18's benchmark) for {sim:g} s; "
+        f"the circuit's solver settings against rtol {args.ride_tight_rtol:g}; {load}.",
+        "",
+        "| run | rtol | wall (s) | steps | steps per simulated second | wall per simulated second (s) |",
+        "|---|---|---|---|---|---|",
+        *[
+            f"| {lab} | {s['rtol']:g} | {s['wall']:.1f} | {s['steps']} | {s['steps'] / sim:.0f} "
+            f"| {s['wall'] / sim:.2f} |"
+            for lab, (s, _) in runs.items()
+        ],
+        "",
+        f"The whole record, largest difference over the tight run's largest value: {', '.join(record)}.",
+        "",
+        "| figure (from 1 s on) | default | tight | relative difference |",
+        "|---|---|---|---|",
+        *rows,
+        "",
+    ]
+    put_section(out, RIDE_HEADING, lines)
+    if args.json:
+        Path(args.json).write_text(json.dumps({k: v[0] for k, v in runs.items()}, indent=2, default=str))
+    print(f"wrote {out}")
     return 0
 
 
