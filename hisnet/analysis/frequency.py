@@ -110,12 +110,11 @@ Where the balance has no answer: the periodic steady state by integration. On th
 car at 20 kN*m and 2 Hz the balance fails at three harmonics (266 Newton iterations, the
 continuation stalling near 11.5 kN*m), and again warm-started from the true periodic state (306
 iterations; nine harmonics had not converged after 20 minutes): the spools slam on their seats
-every cycle, which few harmonics cannot hold. So
-``method="auto"`` (the default) answers such a frequency by :func:`periodic_response`: hisnet's
-own run under the sine, one period at a time after a settling time until the fundamental stops
-changing (:data:`PERIODIC_TOL`), projected on ``exp(j*omega*t)``. It is exact to the integration's
-tolerance (against :func:`sine_response` within 5e-6 there) and costs the settling time: 6
-periods, 108,000 steps and 15 s at that point (the seats hold the step short, issue 21).
+every cycle, which few harmonics cannot hold. So ``method="auto"`` (the default) answers such a
+frequency by :func:`periodic_response`: hisnet's own run under the sine, one period at a time
+after a settling time until the free motion left in the fundamental is below
+:data:`PERIODIC_TOL`, projected on ``exp(j*omega*t)``. It is exact to the integration's tolerance
+and the settling, at the cost of the settling time (the seats hold the step short, issue 21).
 ``FrequencyResponse.method`` says per frequency which method answered.
 """
 
@@ -1248,9 +1247,10 @@ def _dominant_pole(lin: Linearisation, inp: Input, row: int, pk: Peak) -> None:
 #: samples per period of the periodic steady state found by integration (enough for the
 #: fundamental of a response whose harmonics decay: the projection is exact to aliasing of order 63)
 PERIODIC_SAMPLES = 64
-#: relative change of the outputs' fundamental from one period to the next below which the
-#: integrated response counts as periodic (the free motion left by the start has decayed)
-PERIODIC_TOL = 2e-3
+#: the integrated response counts as periodic when the free motion left by the start, estimated
+#: from the last two period-to-period changes of the outputs' fundamental (see
+#: :func:`periodic_response`), is below this fraction of the fundamental
+PERIODIC_TOL = 1e-3
 #: periods integrated before the first periodicity test, and the longest run (periods; and seconds)
 PERIODIC_SETTLE = 6
 PERIODIC_MAX_PERIODS = 200
@@ -1307,6 +1307,21 @@ class _DrivenScenario:
         return (self.road_w * u).real, (self.road_w * ud).real
 
 
+def _transient_left(previous: float, change: float) -> float:
+    """The free motion still in a fundamental whose change over the last period was ``change``
+    and over the one before ``previous`` (relative sizes): a decaying free motion shrinks by the
+    ratio ``r = change/previous`` a period, so what is left is ``change*r/(1 - r)`` (the tail of the
+    geometric series; infinite while the changes do not shrink). A change at round-off (1e-9) is
+    no motion at all. The change alone would pass a slow decay early: 0.2 % a period at
+    ``r = 0.9`` leaves 1.8 %."""
+    if change <= 1e-9:
+        return change
+    if not (math.isfinite(previous) and previous > 0):
+        return math.inf
+    r = change / previous
+    return math.inf if r >= 1.0 else change * r / (1.0 - r)
+
+
 @dataclass
 class PeriodicAnswer:
     """The integrated periodic steady state at one frequency: the outputs' fundamentals per unit
@@ -1325,10 +1340,11 @@ def periodic_response(system, inp: Input, U: float, frequency_hz: float, names: 
     """The periodic steady state under ``u = U cos(omega t)`` of ``inp`` found by integration:
     hisnet's own run (:func:`hisnet.run.solve.integrate_scenario`, CVODE on the compiled
     right-hand side, with its invariant checks) from the static equilibrium, the input switched on
-    along a raised cosine over the first period, for :data:`PERIODIC_SETTLE` periods and then one
-    period at a time until the fundamentals of ``names`` over the last period change by less than
-    :data:`PERIODIC_TOL` from the period before (relative to the largest of them, so an output the
-    input barely drives does not hold it up), at most :data:`PERIODIC_MAX_PERIODS` periods and
+    along a raised cosine over the first period, for :data:`PERIODIC_SETTLE` periods (fewer, at
+    least two, where they would last more than :data:`PERIODIC_MAX_TIME`) and then one
+    period at a time until the free motion left in the fundamentals of ``names`` (estimated from
+    their last two period-to-period changes, :func:`_transient_left`) is below :data:`PERIODIC_TOL`
+    of the largest of them (so an output the input barely drives does not hold it up), at most :data:`PERIODIC_MAX_PERIODS` periods and
     :data:`PERIODIC_MAX_TIME` s. Each fundamental is the projection of :data:`PERIODIC_SAMPLES`
     samples of one period on ``exp(j*omega*t)``, over ``U``.
 
@@ -1347,9 +1363,11 @@ def periodic_response(system, inp: Input, U: float, frequency_hz: float, names: 
     opts = SolverOptions(rtol=rtol)
     n = PERIODIC_SAMPLES
     y, done, steps, prev, first = y0, 0, 0, None, True
-    change, fund = math.inf, np.full(len(names), np.nan, dtype=complex)
+    change, fund, left = math.inf, np.full(len(names), np.nan, dtype=complex), math.inf
     while True:
-        chunk = PERIODIC_SETTLE if first else 1
+        # the settling chunk: PERIODIC_SETTLE periods, fewer (at least two) where that would
+        # exceed PERIODIC_MAX_TIME at a low frequency
+        chunk = max(2, min(PERIODIC_SETTLE, int(PERIODIC_MAX_TIME * frequency_hz))) if first else 1
         sc = _DrivenScenario(system, inp, U, w, chunk, ramp=first)
         t, Y, st = integrate_scenario(system, sc, opts, y0=y)
         steps += st.steps
@@ -1371,9 +1389,10 @@ def periodic_response(system, inp: Input, U: float, frequency_hz: float, names: 
             fund = 2 * (V * np.exp(-1j * w * tk)[:, None]).mean(axis=0) / U
             if prev is not None:
                 ref = max(float(np.max(np.abs(fund))), 1e-300)
-                change = float(np.max(np.abs(fund - prev))) / ref
+                last, change = change, float(np.max(np.abs(fund - prev))) / ref
+                left = _transient_left(last, change)
             prev = fund
-        if change <= PERIODIC_TOL:
+        if left <= PERIODIC_TOL:
             return PeriodicAnswer(fund, True, done, change, steps)
         if done >= PERIODIC_MAX_PERIODS or done / frequency_hz >= PERIODIC_MAX_TIME:
             msg = f"not periodic after {done} periods: the fundamental still changes {change:.2%} a period"

@@ -5,6 +5,7 @@ sine-driven integrations at small and large amplitude."""
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 import pytest
@@ -411,7 +412,7 @@ def test_where_the_harmonic_balance_refuses_the_integration_answers_like_the_sin
     assert abs(abs(h) - abs(tr)) < 5e-3 * abs(tr)
     assert abs(np.degrees(np.angle(h / tr))) < 0.5
     assert fq.PERIODIC_SETTLE <= hb_only.periods[0] < fq.PERIODIC_MAX_PERIODS
-    assert hb_only.periodic_change[0] <= fq.PERIODIC_TOL
+    assert 0 < hb_only.periodic_change[0] < 10 * fq.PERIODIC_TOL
     assert "time domain" in hb_only.basis
 
 
@@ -458,3 +459,17 @@ def test_frf_command_answers_by_integration_and_refuses_mixed_options(tmp_path, 
     bad = ["--amplitude", "1 kN*m", "--method", "time_domain", "--harmonics", "3"]
     assert main(["frf", str(path), "-f", "1:2:2", *bad]) == 2
     assert "does not use" in capsys.readouterr().err
+
+
+def test_the_free_motion_left_is_the_tail_of_its_geometric_decay():
+    """A fundamental ``H_k = H + A*r**k`` (a free motion decaying by ``r`` a period) changes by
+    ``|A|*r**(k-1)*(1 - r)`` a period; from two changes the estimate of what is left equals
+    ``|H_k - H|`` exactly, where the change alone (0.2 % at r = 0.9) is nine times too small."""
+    H, A, r = 1.0, 0.05, 0.9
+    seq = [H + A * r**k for k in range(40)]
+    for k in range(2, 40):
+        d_prev, d = abs(seq[k - 1] - seq[k - 2]), abs(seq[k] - seq[k - 1])
+        assert fq._transient_left(d_prev, d) == pytest.approx(abs(seq[k] - H), rel=1e-9)
+    assert fq._transient_left(1e-3, 1e-3) == math.inf  # not shrinking: no estimate
+    assert fq._transient_left(math.inf, 1e-3) == math.inf  # the first change: no ratio yet
+    assert fq._transient_left(1e-3, 1e-12) == 1e-12  # round-off: nothing left
