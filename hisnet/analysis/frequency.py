@@ -1341,11 +1341,11 @@ def periodic_response(system, inp: Input, U: float, frequency_hz: float, names: 
     hisnet's own run (:func:`hisnet.run.solve.integrate_scenario`, CVODE on the compiled
     right-hand side, with its invariant checks) from the static equilibrium, the input switched on
     along a raised cosine over the first period, for :data:`PERIODIC_SETTLE` periods (fewer, at
-    least two, where they would last more than :data:`PERIODIC_MAX_TIME`) and then one
-    period at a time until the free motion left in the fundamentals of ``names`` (estimated from
-    their last two period-to-period changes, :func:`_transient_left`) is below :data:`PERIODIC_TOL`
-    of the largest of them (so an output the input barely drives does not hold it up), at most :data:`PERIODIC_MAX_PERIODS` periods and
-    :data:`PERIODIC_MAX_TIME` s. Each fundamental is the projection of :data:`PERIODIC_SAMPLES`
+    least two, where they would last more than :data:`PERIODIC_MAX_TIME`) and then one period at
+    a time until the free motion left in the fundamentals of ``names`` (estimated from their last
+    two period-to-period changes, ``_transient_left``) is below :data:`PERIODIC_TOL` of the largest
+    of them (so an output the input barely drives does not hold it up), at most
+    :data:`PERIODIC_MAX_PERIODS` periods and :data:`PERIODIC_MAX_TIME` s. Each fundamental is the projection of :data:`PERIODIC_SAMPLES`
     samples of one period on ``exp(j*omega*t)``, over ``U``.
 
     This is the amplitude-dependent response where a truncated harmonic balance has no answer
