@@ -1345,8 +1345,8 @@ def periodic_response(system, inp: Input, U: float, frequency_hz: float, names: 
     a time until the free motion left in the fundamentals of ``names`` (estimated from their last
     two period-to-period changes, ``_transient_left``) is below :data:`PERIODIC_TOL` of the largest
     of them (so an output the input barely drives does not hold it up), at most
-    :data:`PERIODIC_MAX_PERIODS` periods and :data:`PERIODIC_MAX_TIME` s. Each fundamental is the projection of :data:`PERIODIC_SAMPLES`
-    samples of one period on ``exp(j*omega*t)``, over ``U``.
+    :data:`PERIODIC_MAX_PERIODS` periods and :data:`PERIODIC_MAX_TIME` s. Each fundamental is the
+    projection of :data:`PERIODIC_SAMPLES` samples of one period on ``exp(j*omega*t)``, over ``U``.
 
     This is the amplitude-dependent response where a truncated harmonic balance has no answer
     (spools slamming on their seats, lines cavitating): exact to the integration's tolerance, at
