@@ -328,13 +328,23 @@ def test_peaks_of_a_one_dof_oscillator():
     assert fq.find_peaks(f, H)[0].frequency_hz == pytest.approx(pk.frequency_hz, rel=1e-9)
 
 
+def _balance_only(tmp_path, frequencies: str, amplitude: str) -> int:
+    """``hisnet frf`` on the rig at ``amplitude``, one harmonic, the harmonic balance alone."""
+    from hisnet.faces.cli import main
+
+    path = tmp_path / "roll_rig.yaml"
+    path.write_text(RIG)
+    args = ["-o", "body.roll", "-f", frequencies, "--amplitude", amplitude, "--harmonics", "1"]
+    return main(["frf", str(path), *args, "--method", "harmonic_balance"])
+
+
 def test_a_harmonic_balance_that_converges_nowhere_fails_and_says_so(tmp_path, capsys, monkeypatch):
     """A residual without a finite value (no periodic answer to find) is a frequency without an
     answer, not a traceback, even after the continuation in the amplitude; a response with no
     frequency answered is a failure (exit 3) that says what to try, not a table of NaN reported as
     success. (A singular Newton matrix is not a failure by itself: a least-squares step takes its
     place.)"""
-    from hisnet.faces.cli import EXIT_SOLVER, main
+    from hisnet.faces.cli import EXIT_SOLVER
 
     real = fq.HarmonicBalance.residual
 
@@ -343,24 +353,7 @@ def test_a_harmonic_balance_that_converges_nowhere_fails_and_says_so(tmp_path, c
         return R0 * np.nan, Rh, mass, smp
 
     monkeypatch.setattr(fq.HarmonicBalance, "residual", nowhere)
-    path = tmp_path / "roll_rig.yaml"
-    path.write_text(RIG)
-    rc = main(
-        [
-            "frf",
-            str(path),
-            "-o",
-            "body.roll",
-            "-f",
-            "1:3:3",
-            "--amplitude",
-            "2 kN*m",
-            "--harmonics",
-            "1",
-            "--method",
-            "harmonic_balance",
-        ]
-    )
+    rc = _balance_only(tmp_path, "1:3:3", "2 kN*m")
     captured = capsys.readouterr()
     assert rc == EXIT_SOLVER, captured
     assert "the harmonic balance found no periodic answer at 3 of 3 frequencies" in captured.out
@@ -370,28 +363,11 @@ def test_a_harmonic_balance_that_converges_nowhere_fails_and_says_so(tmp_path, c
 def test_frf_command_says_where_the_truncation_check_refused_the_answer(tmp_path, capsys, monkeypatch):
     """With a tolerance no two orders can meet, every frequency is refused for its truncation: the
     command says so and fails (exit 3) rather than printing a response."""
-    from hisnet.faces.cli import EXIT_SOLVER, main
+    from hisnet.faces.cli import EXIT_SOLVER
 
     monkeypatch.setattr(fq, "TRUNCATION_TOL", 0.0)
     monkeypatch.setattr(fq, "TRUNCATION_MAX_HARMONICS", 3)
-    path = tmp_path / "roll_rig.yaml"
-    path.write_text(RIG)
-    rc = main(
-        [
-            "frf",
-            str(path),
-            "-o",
-            "body.roll",
-            "-f",
-            "2:2.2:2",
-            "--amplitude",
-            "1 kN*m",
-            "--harmonics",
-            "1",
-            "--method",
-            "harmonic_balance",
-        ]
-    )
+    rc = _balance_only(tmp_path, "2:2.2:2", "1 kN*m")
     captured = capsys.readouterr()
     assert rc == EXIT_SOLVER, captured
     assert "the harmonic balance found no periodic answer at 2 of 2 frequencies" in captured.out
