@@ -35,7 +35,14 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import hisnet  # noqa: E402
-from hisnet.analysis import AnalysisError, auto_window, fit_transient, linear_modes, static_stiffness  # noqa: E402
+from hisnet.analysis import (  # noqa: E402
+    AnalysisError,
+    FirstOrderDecay,
+    auto_window,
+    fit_transient,
+    linear_modes,
+    static_stiffness,
+)
 from hisnet.analysis import frequency as fq  # noqa: E402
 
 #: per mode: the input, the output, the paper scenario per car, the two amplitudes (SI) and the grid
@@ -108,6 +115,8 @@ def table_rows(car: str, mode: str, large_method: str = "auto") -> dict:
             "zeta": fit.damping_ratio,
             "overdamped": fit.overdamped,
         }
+    except FirstOrderDecay as exc:
+        row["analyze"] = {"scenario": scenario.name, "time_constant": exc.time_constant, "overdamped": True}
     except AnalysisError as exc:
         row["analyze"] = {"scenario": scenario.name, "refused": str(exc)}
     return row
@@ -142,6 +151,8 @@ def markdown(rows: list[dict]) -> str:
         an = r["analyze"]
         if "refused" in an:
             ana = f"{an['scenario']}: refused ({an['refused']})"
+        elif "time_constant" in an:
+            ana = f"{an['scenario']}: one decaying exponential, time constant {an['time_constant']:.3g} s (overdamped)"
         else:
             ana = f"{an['scenario']}: {an['frequency_hz']:.3f} Hz, zeta {an['zeta']:.3f}"
         lines.append(f"| {r['car']} | {r['mode']} | {modes} | {lin} | {amps[0]} | {amps[1]} | {ana} |")

@@ -402,14 +402,27 @@ def _two_exponentials(tau, x, r1, r2):
     return coef, A @ coef - x
 
 
+class FirstOrderDecay(AnalysisError):
+    """A window that decays along one exponential: overdamped (a damping ratio of 1 or more)
+    with one time constant, ``time_constant`` (s), and no second pole in the data to give a natural
+    frequency (the other is too fast to resolve, or absent). ``fit_r2``: the exponential's R^2."""
+
+    def __init__(self, time_constant: float, fit_r2: float, context: str = ""):
+        self.time_constant, self.fit_r2, self.context = time_constant, fit_r2, context
+        super().__init__(
+            f"{context}a first-order decay (time constant {time_constant:.4g} s, R^2 {fit_r2:.4f}): overdamped, "
+            "with no second pole in the data to give a natural frequency and damping ratio"
+        )
+
+
 def _fit_overdamped(t, x, t0) -> DampedFit:
     """A window without a swing past its final value: ``offset + a*exp(-r1*tau) + b*exp(-r2*tau)``,
     the free decay of a second-order system with two real poles ``-r1``, ``-r2`` (``r1 < r2``), whose
     undamped frequency is ``sqrt(r1*r2)`` and damping ratio ``(r1 + r2)/(2*sqrt(r1*r2)) >= 1``
     (variable projection over the two rates). Refused (:class:`AnalysisError`) when the window is
     shorter than three slow time constants (the decay has not settled: it may be a fraction of a slow
-    oscillation) or when the fast pole is not resolved (a first-order decay, whose time constant the
-    message gives)."""
+    oscillation), when neither one nor two exponentials describe it (R^2 below 0.95: several modes),
+    and, as :class:`FirstOrderDecay` with its time constant, when the fast pole is not resolved."""
     from scipy.optimize import least_squares
 
     tau = t - t0
@@ -442,11 +455,15 @@ def _fit_overdamped(t, x, t0) -> DampedFit:
     single = minimize_scalar(one, bounds=(lo, hi), args=(tau, x), method="bounded", options={"xatol": 1e-10})
     sse2 = float(np.sum(res**2))
     fast_amp = float(np.max(np.abs(coef[2] * np.exp(-r2 * tau))))
-    if r2 >= 0.99 / dt or single.fun <= 2.0 * sse2 + 1e-10 * ss_tot or fast_amp < 1e-3 * swing or r2_fit < 0.95:
+    r2_single = 1.0 - float(single.fun) / ss_tot if ss_tot > 0 else 0.0
+    if r2_fit < 0.95 and r2_single < 0.95:
         raise AnalysisError(
-            f"a first-order decay (time constant {np.exp(-single.x):.4g} s): no second pole to give a natural "
-            "frequency and damping ratio"
+            "neither an oscillation about its final value nor a sum of two decays describes the window "
+            f"(R^2 {max(r2_fit, r2_single):.3f} at best): it holds more than one mode; a later window "
+            "(--window START:) leaves the faster ones out"
         )
+    if r2 >= 0.99 / dt or single.fun <= 2.0 * sse2 + 1e-10 * ss_tot or fast_amp < 1e-3 * swing or r2_fit < 0.95:
+        raise FirstOrderDecay(float(np.exp(-single.x)), r2_single)
     if span < 3.0 / r1:
         raise AnalysisError(
             "the window holds no swing past its final value (one half-wave) and is shorter than three of the decay's "
@@ -577,6 +594,8 @@ def fit_transient(
     peak = float(np.nanmax(np.abs(x))) if len(x) else 0.0
     try:
         fit = fit_damped_oscillation(t[mask], x[mask], min_amplitude=min_relative_amplitude * peak)
+    except FirstOrderDecay as exc:
+        raise FirstOrderDecay(exc.time_constant, exc.fit_r2, f"{mode} in window {start:g}:{end:g} s: ") from None
     except AnalysisError as exc:
         raise AnalysisError(f"{mode} in window {start:g}:{end:g} s: {exc}") from None
     if inertia is None:

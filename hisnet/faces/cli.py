@@ -713,7 +713,14 @@ def cmd_ride(args) -> int:
 
 def cmd_analyze(args) -> int:
     from hisnet import assemble, load
-    from hisnet.analysis import AnalysisError, auto_window, fit_transient, scenario_mode, transient_figures
+    from hisnet.analysis import (
+        AnalysisError,
+        FirstOrderDecay,
+        auto_window,
+        fit_transient,
+        scenario_mode,
+        transient_figures,
+    )
     from hisnet.results import Result
     from hisnet.run.solve import simulate
 
@@ -754,8 +761,17 @@ def cmd_analyze(args) -> int:
         if window is None:
             window = auto_window(result, mode, args.relative_to_axle, inputs_end)
         fit = fit_transient(result, mode, window, relative_to_axle=args.relative_to_axle)
-        report, failure = fit.as_dict(), None
+        report, failure, decay = fit.as_dict(), None, None
+    except FirstOrderDecay as exc:  # overdamped with one time constant: characterised, not refused
+        fit, failure, decay = None, None, exc
+        report = {
+            "mode": mode,
+            "window": None if window is None else list(window),
+            "first_order_decay": {"time_constant": exc.time_constant, "fit_r2": exc.fit_r2},
+            "overdamped": True,
+        }
     except AnalysisError as exc:
+        decay = None
         fit, report, failure = None, {"mode": mode, "window": None if window is None else list(window)}, str(exc)
     report["transient"] = figures
     if failure:
@@ -771,6 +787,12 @@ def cmd_analyze(args) -> int:
             f"peak rate {figures['peak_rate']:+.4g} {u}/s at {figures['t_peak_rate']:.3f} s"
         )
         end = "end" if window is None or window[1] is None else f"{window[1]:g} s"
+        if decay is not None:
+            print(
+                f"  fit of {coord} over {window[0]:g} s to {end}: one decaying exponential (R^2 = {decay.fit_r2:.4f}), "
+                f"time constant {decay.time_constant:.4g} s: overdamped (a damping ratio of 1 or more), with no "
+                "second pole in the data to give a natural frequency; this holds at this run's amplitude"
+            )
         if fit is not None:
             f = fit.fit
             shape = "two decaying exponentials: overdamped" if f.overdamped else "damped sinusoid"

@@ -1,6 +1,7 @@
 """hisnet analyze and hisnet stiffness, end to end."""
 
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -67,3 +68,26 @@ def test_stiffness_json_has_the_modes_of_each_car(capsys):
     # the full car's circuits are warp-free and pitch-free: springs alone set those (4 k_s a^2, k_s)
     assert full["warp"]["suspension_only"] == pytest.approx(20e3, rel=1e-6)
     assert full["pitch"]["suspension_only"] == pytest.approx(4 * 20e3 * 1.3**2, rel=1e-6)
+
+
+def test_analyze_characterises_a_first_order_decay_by_its_time_constant(springs_file, capsys):
+    """With strut dampers of 20 kN*s/m the roll after the kick is a 4.1 Hz oscillation plus a slow
+    real pole; from 1 s on only the slow decay is left, and ``analyze`` gives its time constant
+    (exit 0), equal within 1 % to the linearisation's slowest real roll eigenvalue (``modes``: an
+    independent computation). From the first peak the window holds both modes, which neither a
+    damped sinusoid nor two exponentials describe: refused, saying so, not a made-up time constant."""
+    damped = []
+    for side in ("left", "right"):
+        damped += ["--set", f"vehicle.corners.{side}.strut_damping=20 kN*s/m"]
+    assert main(["modes", str(springs_file), "--json", "--all", *damped]) == 0
+    real_roll = [m for m in json.loads(capsys.readouterr().out) if m["label"] == "roll" and m["damping_ratio"] >= 1]
+    tau_linear = 1.0 / (2 * math.pi * min(m["frequency_hz"] for m in real_roll))
+    args = ["analyze", str(springs_file), "--scenario", "kick", *damped]
+    assert main([*args, "--window", "1.0:", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["overdamped"] and "natural_frequency_hz" not in out
+    assert out["first_order_decay"]["time_constant"] == pytest.approx(tau_linear, rel=0.01)
+    assert out["first_order_decay"]["fit_r2"] > 0.999
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert "more than one mode" in err and "time constant" not in err
