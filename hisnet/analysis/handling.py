@@ -152,8 +152,8 @@ def ramp_gradient(system, level: float = 0.3 * G, duration: float = 10.0, option
 
 
 def manoeuvre_figures(result, system) -> dict:
-    """Figures of one run (SI): ``peak_roll`` (rad, largest |phi|) and its ``t_peak_roll``,
-    ``peak_roll_rate`` (rad/s), ``axle_transfer_peak`` (N per axle, largest |transfer|),
+    """Figures of one run (SI): ``peak_roll`` (rad, largest ``|phi|``) and its ``t_peak_roll``,
+    ``peak_roll_rate`` (rad/s), ``axle_transfer_peak`` (N per axle, largest ``|transfer|``),
     ``front_share`` (the first axle's share of the total transfer at the peak total), per corner
     ``min_tyre_load`` (N), ``static_tyre_load`` (N), ``unloading`` (``1 - min/static``) and
     ``lift_off`` (the load reached zero), ``chamber_pressure`` (min and max per chamber node, Pa)."""
