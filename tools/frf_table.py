@@ -3,6 +3,7 @@ input amplitudes and the transient fit, side by side for the shipped half and fu
 
     python tools/frf_table.py                     # every row (about an hour on 2 cores)
     python tools/frf_table.py --cars halfcar --modes roll --json table.json
+    python tools/frf_table.py --rig               # the roll rig against sine-driven integrations
 
 For each car and mode (roll: ``roll_moment`` to ``body.roll``; bounce: ``bounce_force`` to
 ``body.bounce``) it reports
@@ -166,6 +167,42 @@ def markdown(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def rig_check(settle: float, amplitudes=(1e3, 3e3, 5e3, 10e3), frequencies=(1.0, 2.0, 3.4, 5.0)) -> list[dict]:
+    """The amplitude-dependent response (``auto``: the harmonic balance, else the integration) of the
+    roll rig of ``tests/unit/test_frequency.py`` against the independent sine-driven integration
+    (:func:`hisnet.analysis.frequency.sine_response`: its own CVODE, dense Jacobian, rtol 1e-8)
+    settled for ``settle`` seconds: magnitude and phase differences per amplitude and frequency."""
+    sys.path.insert(0, str(ROOT / "tests" / "unit"))
+    from test_frequency import RIG
+
+    system = hisnet.assemble(hisnet.loads(RIG, "roll_rig.yaml"))
+    lin = fq.linearise(system)
+    rows = []
+    for amp in amplitudes:
+        for f in frequencies:
+            fr = fq.frequency_response(system, "roll_moment", ["body.roll"], [f], amp, 3, lin=lin)
+            ref = fq.sine_response(system, "roll_moment", amp, f, ["body.roll"], settle_time=settle)[0]
+            h = fr.H[0, 0]
+            rows.append(
+                {
+                    "amplitude": amp,
+                    "frequency_hz": f,
+                    "method": fr.method[0],
+                    "harmonics": int(fr.harmonics[0]),
+                    "periods": int(fr.periods[0]),
+                    "magnitude_error": float(abs(h) / abs(ref) - 1.0),
+                    "phase_error_deg": float(np.degrees(np.angle(h / ref))),
+                }
+            )
+            r = rows[-1]
+            print(
+                f"  {amp / 1e3:g} kN*m, {f:g} Hz: {r['method']} (harmonics {r['harmonics']}, periods {r['periods']}): "
+                f"magnitude {r['magnitude_error']:+.2%}, phase {r['phase_error_deg']:+.2f} deg",
+                flush=True,
+            )
+    return rows
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cars", nargs="+", default=["halfcar", "fullcar"], choices=["halfcar", "fullcar"])
@@ -174,7 +211,14 @@ def main(argv=None) -> int:
         "--large-method", default="auto", choices=fq.AMPLITUDE_METHODS, help="method at the larger amplitude"
     )
     ap.add_argument("--json", help="also write the rows to this JSON file")
+    ap.add_argument("--rig", action="store_true", help="only the rig's check against sine-driven integrations")
+    ap.add_argument("--settle", type=float, default=12.0, help="--rig: settling time of the sine-driven reference (s)")
     args = ap.parse_args(argv)
+    if args.rig:
+        rows = rig_check(args.settle)
+        if args.json:
+            Path(args.json).write_text(json.dumps(rows, indent=2))
+        return 0
     rows = []
     for car in args.cars:
         for mode in args.modes:
