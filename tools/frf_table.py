@@ -82,7 +82,7 @@ def _peak(fr, out) -> dict:
     return row
 
 
-def table_rows(car: str, mode: str, large_method: str = "auto") -> dict:
+def table_rows(car: str, mode: str, large_method: str = "auto", grid=None) -> dict:
     spec = MODES[mode]
     circuit = hisnet.load(ROOT / "circuits" / f"{car}.yaml")
     system = hisnet.assemble(circuit)
@@ -97,7 +97,7 @@ def table_rows(car: str, mode: str, large_method: str = "auto") -> dict:
     t0 = time.perf_counter()
     row["linear"] = _peak(fq.frequency_response(system, spec["input"], [out], lin=lin), out)
     row["linear"]["seconds"] = time.perf_counter() - t0
-    a, b, n = spec["grid"]
+    a, b, n = grid or spec["grid"]
     for k_amp, amp in enumerate(spec["amplitudes"]):
         method = large_method if k_amp == 1 else "auto"
         t0 = time.perf_counter()
@@ -210,6 +210,7 @@ def main(argv=None) -> int:
     ap.add_argument(
         "--large-method", default="auto", choices=fq.AMPLITUDE_METHODS, help="method at the larger amplitude"
     )
+    ap.add_argument("--grid", help="START:STOP:N in Hz for the amplitudes' responses (default: per mode)")
     ap.add_argument("--json", help="also write the rows to this JSON file")
     ap.add_argument("--rig", action="store_true", help="only the rig's check against sine-driven integrations")
     ap.add_argument("--settle", type=float, default=12.0, help="--rig: settling time of the sine-driven reference (s)")
@@ -222,7 +223,11 @@ def main(argv=None) -> int:
     rows = []
     for car in args.cars:
         for mode in args.modes:
-            rows.append(table_rows(car, mode, args.large_method))
+            grid = None
+            if args.grid:
+                a, b, n = args.grid.split(":")
+                grid = (float(a), float(b), int(n))
+            rows.append(table_rows(car, mode, args.large_method, grid))
             print(json.dumps(rows[-1]), flush=True)
     print(markdown(rows))
     if args.json:
