@@ -27,15 +27,18 @@ class StateLayout:
         self._index: dict[str, int] = {}
         self.blocks: dict[str, list[slice]] = {}
 
-    def add(self, kind: str, names: list[str], typical: float) -> slice:
+    def add(self, kind: str, names: list[str], typical) -> slice:
+        """Append states ``names`` of ``kind``, each of typical size ``typical`` (one value for all,
+        or one per name)."""
         start = len(self.names)
-        for n in names:
+        sizes = np.broadcast_to(np.asarray(typical, dtype=float), (len(names),))
+        for n, size in zip(names, sizes):
             if n in self._index:
                 raise ValueError(f"duplicate state name {n!r}")
             self._index[n] = len(self.names)
             self.names.append(n)
             self.kinds.append(kind)
-            self.typical.append(typical)
+            self.typical.append(float(size))
         sl = slice(start, len(self.names))
         self.blocks.setdefault(kind, []).append(sl)
         return sl

@@ -208,7 +208,7 @@ class _Builder:
         self.flow_names.extend(names)
         return slice(start, len(self.flow_names))
 
-    def add_states(self, kind: str, names: list[str], typical: float) -> slice:
+    def add_states(self, kind: str, names: list[str], typical) -> slice:
         return self.layout.add(kind, names, typical)
 
 

@@ -179,13 +179,16 @@ def test_bounce_keeps_the_body_level_and_the_wheels_together(bounce):
 def test_pitch_sends_almost_no_fluid_to_the_accumulators(pitch):
     th = pitch["body.pitch"]
     assert th.max() > 0.02  # nose down, by degrees
-    # no roll but round-off: the pressure recovery stops within 1e-10 of each pressure (plus
-    # 1e-5 Pa), which lets mirror nodes differ by that much (1.2e-8 of the pitch measured at 60
-    # steps per cycle, below 1e-9 at 40; the wheels 5e-8 of their travel); a real asymmetry
-    # would be some 1e-3
-    assert np.abs(pitch["body.roll"]).max() < 1e-7 * th.max()
+    # no roll but the integrator's: the pressure recovery stops within 1e-10 of each pressure (plus
+    # 1e-5 Pa), which lets mirror nodes differ by that much, and the run's error control lets the
+    # difference grow to its tolerance's scale. Measured to 1.5 s: at rtol 1e-4 (the default) the
+    # roll stays below 3e-9 of the pitch; at this run's rtol 1e-3, 1.1e-7 at 0.2 s and at most 9e-6
+    # (at 0.4 s, then decaying), since the unsteady-friction terms are held to their own typical
+    # sizes (hisnet.physics.components.pipes.friction_typical; 7e-7 before). A real asymmetry (a
+    # corner's line or valve unlike its mirror's) would be some 1e-3
+    assert np.abs(pitch["body.roll"]).max() < 1e-5 * th.max()
     w = wheels(pitch)
-    assert np.abs(w[:, 0] - w[:, 1]).max() < 1e-7 * np.abs(w).max()
+    assert np.abs(w[:, 0] - w[:, 1]).max() < 1e-5 * np.abs(w).max()
     chambers = np.column_stack([pitch[f"node.{c}_{s}.p"] for c in CORNERS for s in ("top", "bottom")])
     swing = np.abs(chambers - P_S).max()
     assert swing > 1e6  # the chambers see MPa

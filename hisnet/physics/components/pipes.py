@@ -123,6 +123,20 @@ UNSTEADY_M = np.array(
 )
 UNSTEADY_N = np.array([26.374616427163392, 164.59044220478535, 1027.124460368136, 6409.756501983944, 40000.0])
 
+
+def friction_typical(flow_typical: float = 1e-4) -> np.ndarray:
+    """The typical size of each unsteady-friction term's state (m^3/s), ``flow_typical*max(1, n_i/4)``.
+
+    Why not the flow's: an error ``e`` in a term's state ``y_i`` adds ``(k*l/2)*e`` to the segment's
+    friction drop and decays with it at the rate ``n_i*nu/R^2``, so the flow it leaves behind is
+    ``e*(k*l/(2*I))*R^2/(n_i*nu)``, with ``k*l/I = 8*nu/R^2`` for the inertance ``I = rho*l/A``
+    and the laminar ``k*l = 8*mu*l/(pi*R^4)``: ``e*4/n_i``, whatever the pipe. The same tolerance on
+    the flow then allows ``n_i/4`` times the flow's on the term (10,000 times for the fastest,
+    whose state decays in some 5 us in the paper's line). Held to the flow's tolerance instead, that
+    term set the step on a rough road."""
+    return flow_typical * np.maximum(1.0, UNSTEADY_N / 4.0)
+
+
 #: the pipe models, see the module docstring
 MODELS = ("lumped", "resistive_inertive", "resistive")
 #: the friction laws of a pipe with a flow state (``none``: a lossless line)
@@ -369,7 +383,7 @@ class Pipes(EdgeFamily):
         self.uf_rate = np.array(rates).reshape(len(unsteady), len(UNSTEADY_N))
         self.uf_m = UNSTEADY_M
         uf_names = [f"{names[i][:-2]}.friction[{t}]" for i in unsteady for t in range(len(UNSTEADY_N))]
-        self.uf = b.add_states("friction", uf_names, typical=1e-4)
+        self.uf = b.add_states("friction", uf_names, typical=np.tile(friction_typical(), len(unsteady)))
         self.n_uf = len(unsteady)
 
     def flows(self, w):
