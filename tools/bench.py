@@ -28,6 +28,7 @@ full run keeps their sections too):
     python tools/bench.py --scaling            # wall time, rhs calls, steps against size (minutes)
     python tools/bench.py --pipe-models        # each pipe model on the paper's transients (~20 min)
     python tools/bench.py --ride               # the full car on a class C road for 60 s (an hour and more)
+    python tools/bench.py --steps-per-cycle    # each case's steps at steps_per_cycle 20 to 80 (minutes)
 
 ``--scaling`` runs the half car's roll pulse with 4 to 64 segments per pipe, and the half car, the
 full car and the three-axle car (circuits/triaxle.yaml) at their shipped 4 segments, each to
@@ -743,7 +744,13 @@ def write_markdown(results, scaling, path: Path, command: str, reference_rtol: f
             )
         lines.append("")
     kept = split_sections(path.read_text())[1] if path.exists() else {}
-    for heading in (SCALING_HEADING, PIPE_MODELS_HEADING):  # the studies' own sections stay
+    for heading in (
+        SCALING_HEADING,
+        PIPE_MODELS_HEADING,
+        RIDE_HEADING,
+        SPC_HEADING,
+        STARTUP_HEADING,
+    ):  # run on their own: kept
         if heading in kept:
             lines += [kept[heading].rstrip("\n"), ""]
     path.write_text("\n".join(lines))
@@ -781,6 +788,10 @@ def main(argv=None) -> int:
     ap.add_argument("--ride", action="store_true", help="only the ride benchmark (its own section)")
     ap.add_argument("--ride-end-time", type=float, default=60.0, help="simulated seconds of the ride benchmark")
     ap.add_argument("--ride-tight-rtol", type=float, default=1e-6, help="tolerance of the ride benchmark's reference")
+    ap.add_argument(
+        "--steps-per-cycle", action="store_true", help="only the steps against steps_per_cycle (own section)"
+    )
+    ap.add_argument("--steps-per-cycle-values", default="20,30,40,50,60,70,80", help="the settings it runs")
     ap.add_argument("--reference-rtol", type=float, default=1e-8, help="tolerance of the accuracy reference")
     ap.add_argument("--out", default=str(ROOT / "docs" / "benchmarks.md"))
     ap.add_argument("--json", help="also write the raw numbers here")
@@ -795,6 +806,8 @@ def main(argv=None) -> int:
         return startup_study(args, command.strip())
     if args.ride:
         return ride_study(args, command.strip())
+    if args.steps_per_cycle:
+        return steps_per_cycle_study(args, command.strip())
     if args.scaling or args.pipe_models:
         return studies(args, command.strip())
     results = []
@@ -896,6 +909,58 @@ def ride_study(args, command: str) -> int:
     put_section(out, RIDE_HEADING, lines)
     if args.json:
         Path(args.json).write_text(json.dumps({k: v[0] for k, v in runs.items()}, indent=2, default=str))
+    print(f"wrote {out}")
+    return 0
+
+
+SPC_HEADING = "## Steps against `steps_per_cycle` (`--steps-per-cycle`)"
+
+
+def steps_per_cycle_study(args, command: str) -> int:
+    """--steps-per-cycle: each case's steps and wall time at each ``steps_per_cycle`` of
+    ``--steps-per-cycle-values``, the rest of the circuit's solver settings kept: whether the step
+    count follows the bound smoothly (issue 21) or jumps with it, as chattering spools made it do."""
+    from hisnet.run.solve import simulate
+
+    out = Path(args.out)
+    before = os.getloadavg()
+    values = [float(v) for v in args.steps_per_cycle_values.split(",") if v]
+    names = [n for n in args.cases.split(",") if n]
+    table = {}
+    for name in names:
+        circuit_path, scenario = CASES[name]
+        circuit = hisnet.load(ROOT / circuit_path, overrides=CASE_OVERRIDES.get(name))
+        system = hisnet.assemble(circuit)
+        for spc in values:
+            opts = SolverOptions.from_circuit(circuit, steps_per_cycle=spc)
+            rhs_backend(system, opts.backend)  # compiled before the clock starts
+            t0 = time.perf_counter()
+            result = simulate(system, scenario, opts)
+            wall = time.perf_counter() - t0
+            st = result.solver
+            if st["status"] != "success":
+                raise RuntimeError(f"{name} at steps_per_cycle {spc:g} failed: {st['message']}")
+            table[name, spc] = (int(st["steps"]), wall)
+            print(f"   {name} steps_per_cycle {spc:g}: {st['steps']} steps, {wall:.2f} s", flush=True)
+    load = load_text(before, os.getloadavg())
+    head = "| case | " + " | ".join(f"{v:g}" for v in values) + " | largest / smallest |"
+    lines = [
+        SPC_HEADING,
+        "",
+        f"Reproduce: `{command}`. Steps of each case's scenario (wall time in seconds below them) at each "
+        f"`steps_per_cycle`, the circuit's other solver settings kept; one run each; {load}.",
+        "",
+        head,
+        "|---" * (len(values) + 2) + "|",
+    ]
+    for name in names:
+        steps = [table[name, v][0] for v in values]
+        lines.append(f"| {name} | " + " | ".join(f"{s}" for s in steps) + f" | {max(steps) / min(steps):.3f} |")
+        lines.append("| (wall, s) | " + " | ".join(f"{table[name, v][1]:.2f}" for v in values) + " | |")
+    lines.append("")
+    put_section(out, SPC_HEADING, lines)
+    if args.json:
+        Path(args.json).write_text(json.dumps({f"{n} {v:g}": s for (n, v), s in table.items()}, indent=2))
     print(f"wrote {out}")
     return 0
 
