@@ -947,7 +947,8 @@ def steps_per_cycle_study(args, command: str) -> int:
     lines = [
         SPC_HEADING,
         "",
-        f"Reproduce: `{command}`. Steps of each case's scenario (wall time in seconds below them) at each "
+        f"Reproduce: `{command}`. Steps of each case's scenario (below them the wall time in seconds "
+        "of the whole `hisnet.simulate`: ordering, integration, checks and channels) at each "
         f"`steps_per_cycle`, the circuit's other solver settings kept; one run each; {load}.",
         "",
         head,
