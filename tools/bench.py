@@ -830,7 +830,8 @@ RIDE_HEADING = "## Ride on a rough road"
 RIDE_CASE = ("circuits/fullcar.yaml", "road_class_c_20ms")
 
 
-def _ride_run(system, scenario, options) -> tuple[dict, object]:
+def _timed_simulate(system, scenario, options, what: str) -> tuple[dict, object]:
+    """One ``hisnet.simulate`` timed (wall, steps, rhs calls) and its Result; a failed run stops the study."""
     from hisnet.run.solve import simulate
 
     rhs_backend(system, options.backend)  # compiled (or loaded from numba's cache) before the clock starts
@@ -839,7 +840,7 @@ def _ride_run(system, scenario, options) -> tuple[dict, object]:
     wall = time.perf_counter() - t0
     st = result.solver
     if st["status"] != "success":
-        raise RuntimeError(f"the ride run failed: {st['message']}")
+        raise RuntimeError(f"{what} failed: {st['message']}")
     return {"wall": wall, "steps": int(st["steps"]), "nfev": int(st["nfev"]), "rtol": options.rtol}, result
 
 
@@ -870,7 +871,7 @@ def ride_study(args, command: str) -> int:
     runs = {}
     for label, opts in (("default", base), ("tight", SolverOptions.from_circuit(circuit, rtol=args.ride_tight_rtol))):
         print(f"== ride: {label} (rtol {opts.rtol:g}) to t = {scenario.end_time:g} s", flush=True)
-        stats, result = _ride_run(system, scenario, opts)
+        stats, result = _timed_simulate(system, scenario, opts, "the ride run")
         stats["figures"] = _ride_numbers(ride_figures(result))
         runs[label] = (stats, result)
         print(f"   {stats['wall']:.1f} s wall, {stats['steps']} steps", flush=True)
@@ -920,8 +921,6 @@ def steps_per_cycle_study(args, command: str) -> int:
     """--steps-per-cycle: each case's steps and wall time at each ``steps_per_cycle`` of
     ``--steps-per-cycle-values``, the rest of the circuit's solver settings kept: whether the step
     count follows the bound smoothly (issue 21) or jumps with it, as chattering spools made it do."""
-    from hisnet.run.solve import simulate
-
     out = Path(args.out)
     before = os.getloadavg()
     values = [float(v) for v in args.steps_per_cycle_values.split(",") if v]
@@ -933,15 +932,9 @@ def steps_per_cycle_study(args, command: str) -> int:
         system = hisnet.assemble(circuit)
         for spc in values:
             opts = SolverOptions.from_circuit(circuit, steps_per_cycle=spc)
-            rhs_backend(system, opts.backend)  # compiled before the clock starts
-            t0 = time.perf_counter()
-            result = simulate(system, scenario, opts)
-            wall = time.perf_counter() - t0
-            st = result.solver
-            if st["status"] != "success":
-                raise RuntimeError(f"{name} at steps_per_cycle {spc:g} failed: {st['message']}")
-            table[name, spc] = (int(st["steps"]), wall)
-            print(f"   {name} steps_per_cycle {spc:g}: {st['steps']} steps, {wall:.2f} s", flush=True)
+            st, _ = _timed_simulate(system, scenario, opts, f"{name} at steps_per_cycle {spc:g}")
+            table[name, spc] = (st["steps"], st["wall"])
+            print(f"   {name} steps_per_cycle {spc:g}: {st['steps']} steps, {st['wall']:.2f} s", flush=True)
     load = load_text(before, os.getloadavg())
     head = "| case | " + " | ".join(f"{v:g}" for v in values) + " | largest / smallest |"
     lines = [
