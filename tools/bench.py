@@ -61,7 +61,14 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import hisnet  # noqa: E402
-from hisnet.run.solve import SolverOptions, band_order, half_bandwidths, integrate_scenario, rhs_backend  # noqa: E402
+from hisnet.run.solve import (  # noqa: E402
+    SolverOptions,
+    band_order,
+    half_bandwidths,
+    integrate_scenario,
+    rhs_backend,
+    simulate,
+)
 
 CASES = {
     "halfcar roll_50kNm": ("circuits/halfcar.yaml", "roll_50kNm"),
@@ -832,8 +839,6 @@ RIDE_CASE = ("circuits/fullcar.yaml", "road_class_c_20ms")
 
 def _timed_simulate(system, scenario, options, what: str) -> tuple[dict, object]:
     """One ``hisnet.simulate`` timed (wall, steps, rhs calls) and its Result; a failed run stops the study."""
-    from hisnet.run.solve import simulate
-
     rhs_backend(system, options.backend)  # compiled (or loaded from numba's cache) before the clock starts
     t0 = time.perf_counter()
     result = simulate(system, scenario, options)
@@ -858,7 +863,6 @@ def ride_study(args, command: str) -> int:
     and steps at the circuit's solver settings, and the ride figures' (:func:`hisnet.analysis.ride.ride_figures`)
     and the accelerations' agreement with a run at ``--ride-tight-rtol``; its own section of ``--out``."""
     from hisnet.analysis.ride import ride_figures
-    from hisnet.run.solve import SolverOptions
 
     out = Path(args.out)
     before = os.getloadavg()

@@ -124,7 +124,11 @@ UNSTEADY_M = np.array(
 UNSTEADY_N = np.array([26.374616427163392, 164.59044220478535, 1027.124460368136, 6409.756501983944, 40000.0])
 
 
-def friction_typical(flow_typical: float = 1e-4) -> np.ndarray:
+#: m^3/s: the typical size of a segment's flow state
+FLOW_TYPICAL = 1e-4
+
+
+def friction_typical(flow_typical: float = FLOW_TYPICAL) -> np.ndarray:
     """The typical size of each unsteady-friction term's state (m^3/s), ``flow_typical*max(1, n_i/4)``.
 
     Why not the flow's: an error ``e`` in a term's state ``y_i`` adds ``(k*l/2)*e`` to the segment's
@@ -367,7 +371,7 @@ class Pipes(EdgeFamily):
         self.resistance = np.array(resist)
         #: pipe (index into ``names``) of every flow column
         self.seg_pipe = np.array(col_pipe, dtype=int)
-        self.states = b.add_states("flow", names, typical=1e-4)
+        self.states = b.add_states("flow", names, typical=FLOW_TYPICAL)
         self.cols = b.add_flows(np.array(col_from, dtype=int), np.array(col_to, dtype=int), col_names)
         self.rho = rho
         # resistive pipes: their flow columns (local to self.cols), ends and resistances
