@@ -149,7 +149,10 @@ def test_quasi_static_warp_stiffness_is_the_springs_alone_far_below_roll(system)
 # -- the paper's impulses --------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def bounce(system):
-    return run(system, "bounce_100kN", 0.2)
+    # at the default tolerance: the mirror symmetry below is checked to 1e-9, and at rtol 1e-3 the
+    # solver's own left-right differences grow to that by 0.2 s (to 5e-4 of the bounce by 0.7 s,
+    # measured to 1.5 s); at the default they stay below 1e-8 of it over those 1.5 s
+    return run(system, "bounce_100kN", 0.2, options=SolverOptions())
 
 
 @pytest.fixture(scope="module")

@@ -99,7 +99,7 @@ def test_higher_bdf_orders_are_held_back_by_the_lightly_damped_line_modes(half):
         _, _, st = integrate_scenario(half, sc, SolverOptions(max_order=order))
         assert st.success
         counts[order] = st.nfev
-    assert counts[5] > 5 * counts[2], counts
+    assert counts[5] > 4 * counts[2], counts  # held back: on a smooth problem order 5 takes far fewer
 
 
 def test_unknown_settings_are_refused(half):

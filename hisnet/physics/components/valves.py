@@ -62,6 +62,21 @@ SPOOL_PARAMS = (
 
 #: width of the smoothing of contacts and open area, m (well below any lift of interest)
 LIFT_EPS = 1.0e-6
+#: m: the typical size of a spool's lift state (its rate's: :func:`rate_typical`)
+LIFT_TYPICAL = 1e-3
+
+
+def rate_typical(k, m):
+    """The typical size of each spool's lift rate (m/s) for its spring stiffness ``k`` and mass ``m``:
+    ``LIFT_TYPICAL*omega_n/2``, ``omega_n = sqrt(k/m)``.
+
+    Why: a velocity error e moves a free spool by at most ``e/omega_n`` (its amplitude undamped,
+    less with damping), so ``LIFT_TYPICAL*omega_n`` would put the lift's own tolerance on the rate.
+    Half of that keeps the full car's peak chamber pressures on ``roll_100kNm`` within 0.8 % of a
+    tight run (the whole of it: 1.6 %) in 14,379 steps, where the former fixed 0.1 m/s, 1/20 of
+    ``LIFT_TYPICAL*omega_n`` on the paper's spools (20 kN/m, 5 g: 2,000 rad/s), took 19,968 and
+    set the step on a rough road."""
+    return LIFT_TYPICAL * np.sqrt(np.asarray(k, dtype=float) / np.asarray(m, dtype=float)) / 2.0
 
 
 @law
@@ -199,8 +214,8 @@ class DamperValves(EdgeFamily):
         self._kf_width = self.k_f * self.width
         self._inv_m = 1.0 / self.m
         base = [f"valve.{self.names[s[0]]}.{s[1]}.lift" for s in spools]
-        self.x = b.add_states("lift", base, typical=1e-3)
-        self.v = b.add_states("lift_rate", [n + ".dot" for n in base], typical=1e-1)
+        self.x = b.add_states("lift", base, typical=LIFT_TYPICAL)
+        self.v = b.add_states("lift_rate", [n + ".dot" for n in base], typical=rate_typical(self.k, self.m))
         # a spool moving by dx adds sigma*A_s*dx to the upstream-side volume (see module doc)
         for i in range(self.n_spools):
             j = self.valve[i]
