@@ -7,8 +7,11 @@
 For each case (circuit, scenario) it times, as the median of ``--repeats`` runs after a warm-up:
 
 * ``hisnet``: the default settings (CVODE's BDF held to order 2, band LU of the reordered states,
-  the compiled right-hand side and its grouped finite-difference Jacobian, rtol 1e-4);
+  the compiled right-hand side and its grouped finite-difference Jacobian called from C where a
+  segment's inputs are constant (:mod:`hisnet.run.native`), rtol 1e-4);
 * the same at a tight tolerance (``--tight-rtol``, 1e-6);
+* the same through scikit-sundae's Python callbacks (``callbacks: python``), what the direct calls
+  buy;
 * one remedy taken away at a time: the numpy right-hand side; scipy's Radau (the previous default)
   with the compiled and with the numpy right-hand side; scipy's BDF with the structural sparsity
   (the design card's integrator, ``--bdf-cases`` only: it takes a minute);
@@ -263,6 +266,7 @@ def bench_case(name, circuit_path, scenario_name, args):
     variants = [
         ("hisnet: CVODE BDF2, band LU, numba rhs (default)", SolverOptions(), args.repeats),
         (f"hisnet default at rtol {args.tight_rtol:g}", tight, args.repeats),
+        ("the default through scikit-sundae's Python callbacks", SolverOptions(callbacks="python"), args.repeats),
         ("CVODE BDF2, band LU, numpy rhs", SolverOptions(backend="numpy"), args.slow_repeats),
         ("CVODE BDF2, dense LU, numba rhs", SolverOptions(linear_solver="dense"), args.slow_repeats),
         ("scipy Radau, sparse FD Jacobian, numba rhs", SolverOptions(method="Radau"), args.slow_repeats),
@@ -276,7 +280,7 @@ def bench_case(name, circuit_path, scenario_name, args):
     if args.quick:
         variants = variants[:1]
     elif overrides or args.defaults_only:
-        variants = variants[:2]
+        variants = variants[:3]
     elif name not in args.bdf_cases.split(","):
         variants = variants[:-1]
     for label, opts, repeats in variants:

@@ -1155,6 +1155,7 @@ class CompiledRHS:
         fns = _jit()
         self._rhs_fn = fns["_rhs_kernel"]
         self._jac_fn = fns["_jacobian_kernel"]
+        self._pressures_fn = fns["_pressures"]
         F, I = _pack(system)
         self.n_states = system.n_states
         #: where the state of a name lives in the state vector (``System.index``)
@@ -1198,7 +1199,7 @@ class CompiledRHS:
         (System.pressures term by term), for the checks on a run's output."""
         Y = np.asarray(Y, dtype=float)
         rows = np.ascontiguousarray(np.atleast_2d(Y))
-        fn = _jit()["_pressures"]
+        fn = self._pressures_fn
         p_all = np.empty(self._n_pressures)
         out = np.empty((len(rows), self._n_p))
         for k in range(len(rows)):

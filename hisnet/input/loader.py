@@ -89,6 +89,14 @@ SOLVER_PARAMS = (
         default="auto",
         choices=("auto", "band", "dense"),
     ),
+    Param(
+        "callbacks",
+        "choice",
+        "how CVODE calls the compiled right-hand side: `auto` (from C, no Python in a step, where a "
+        "segment's inputs are constant and the solver is band) or `python` (scikit-sundae's callbacks)",
+        default="auto",
+        choices=("auto", "python"),
+    ),
 )
 TOP_KEYS = {
     "name": "circuit name",

@@ -15,7 +15,8 @@ steps); the states are handed to it in an order that makes the Jacobian a narrow
 (:func:`band_order`), so its band LU works on half-bandwidths of 14 (half car), 48 (full car) and
 78 (three axles) instead of the full matrix. With
 the compiled right-hand side (:mod:`hisnet.assembly.compiled`, numba) the Jacobian is a grouped finite
-difference inside one compiled call. Radau IIA (order 5, A- and L-stable) stays available and
+difference inside one compiled call; where a segment's inputs are constant, CVODE calls both from C
+(:mod:`hisnet.run.native`), with no Python in a step. Radau IIA (order 5, A- and L-stable) stays available and
 takes fewer, dearer steps; scipy's variable-order BDF is the plain baseline of ``tools/bench.py``.
 
 The integration restarts at every input discontinuity (the start and end of a pulse, a flow that
@@ -44,6 +45,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from hisnet.errors import SolveError, warn_issues
+from hisnet.run import native
 
 log = logging.getLogger("hisnet")
 
@@ -68,6 +70,7 @@ BAND_TRIES = 200
 #: non-finite right-hand sides CVODE may meet, retrying smaller steps, before the run fails
 NON_FINITE_TRIES = 20
 LINEAR_SOLVERS = ("auto", "band", "dense")
+CALLBACKS = ("auto", "python")
 
 
 @dataclass
@@ -92,10 +95,21 @@ class SolverOptions:
     backend: str = "auto"
     linear_solver: str = "auto"
     steps_per_cycle: float = 80.0
+    callbacks: str = "auto"
 
     @classmethod
     def from_circuit(cls, circuit, **overrides) -> SolverOptions:
-        keys = ("method", "rtol", "atol_scale", "max_step", "max_order", "backend", "linear_solver", "steps_per_cycle")
+        keys = (
+            "method",
+            "rtol",
+            "atol_scale",
+            "max_step",
+            "max_order",
+            "backend",
+            "linear_solver",
+            "steps_per_cycle",
+            "callbacks",
+        )
         base = {k: circuit.solver[k] for k in keys if k in circuit.solver}
         base.update({k: v for k, v in overrides.items() if v is not None})
         return cls(**base)
@@ -274,6 +288,8 @@ class _Inputs:
         self.steady_flows = not any(n in scenario.flows for n in self.names)
         self.q_src = scenario.source_flows(tm, self.names, tm) if self.steady_flows else None
         self.flat = not scenario.road
+        #: nothing changes inside the segment: CVODE may call the kernel from C (hisnet.run.native)
+        self.constant = self.steady_loads and self.steady_flows and self.flat
 
     def loads(self, t):
         return self.f_ext if self.steady_loads else self.scenario.load_input(t, self.n_dof, self.tm)
@@ -312,7 +328,7 @@ class _StepCounter:
         return False
 
 
-class _CvodeStepper:
+class _CvodeStepper(native.SegmentOutputs):
     """SUNDIALS CVODE (through scikit-sundae) behind the step-by-step interface of scipy's
     ``OdeSolver``: ``step()``, ``t``, ``y``, ``status``, ``sample(ts)`` and the counters.
 
@@ -362,17 +378,7 @@ class _CvodeStepper:
         r = self._cv.init_step(t0, np.asarray(y0, dtype=float)[perm])
         if not r.success:
             raise RuntimeError(r.message)
-        self.t, self.y = t0, np.array(y0, dtype=float)
-        self.t_bound = t_bound
-        # the output times this segment passes, then its end; one within round-off of the start
-        # takes the start's state (CVODE refuses an output time that close: "tout too close to t0")
-        near = 64.0 * np.finfo(float).eps * max(abs(t0), abs(t_bound))
-        self._y0, self._near = self.y, t0 + near
-        inside = grid[(grid > self._near) & (grid < t_bound)]
-        self._targets = [float(tk) for tk in inside] + [float(t_bound)]
-        self._next = 0
-        self.status = "running"
-        self.nfev = self.njev = self.nlu = 0
+        self._start(t0, y0, t_bound, grid)
 
     @property
     def steps(self) -> int:
@@ -385,30 +391,18 @@ class _CvodeStepper:
         if not r.success:
             self.status = "failed"
             return r.message
-        self.t = float(r.t)
-        self.y = r.y[self._iperm]
-        if self.t >= target:
-            self._next += 1
-        if self.t >= self.t_bound:
-            self.status = "finished"
+        self._reached(r.t, r.y[self._iperm], target)
         return None
 
-    def sample(self, ts):
-        """The states at output times ``ts`` (s), none later than the last ``step()``'s time: each
-        is a time ``step()`` stopped at (the last one) or lies within round-off of the segment's
-        start (its state), so CVODE is never asked to interpolate outside its last step."""
-        out = np.empty((len(ts), len(self.y)))
-        for k, tk in enumerate(ts):
-            if tk >= self.t:
-                out[k] = self.y
-            elif tk <= self._near:
-                out[k] = self._y0
-            else:
-                r = self._cv.step(float(tk))
-                if not r.success:  # never a sample CVODE could not give
-                    raise RuntimeError(f"CVODE could not interpolate t = {tk:.9g} s: {r.message}")
-                out[k] = r.y[self._iperm]
-        return out
+    def _interpolate(self, tk: float) -> np.ndarray:
+        r = self._cv.step(tk)
+        if not r.success:  # never a sample CVODE could not give
+            raise RuntimeError(f"CVODE could not interpolate t = {tk:.9g} s: {r.message}")
+        return r.y[self._iperm]
+
+
+#: the steppers that drive CVODE (through scikit-sundae, or directly) and count their own steps
+_CVODE_STEPPERS = (_CvodeStepper, native.NativeCvodeStepper)
 
 
 def cycle_step(system, steps_per_cycle: float) -> float:
@@ -481,6 +475,8 @@ def integrate_scenario(system, scenario, options: SolverOptions | None = None, y
         raise SolveError(f"unknown integration method {opts.method!r}; choose one of {', '.join(METHODS)}")
     if opts.linear_solver not in LINEAR_SOLVERS:
         raise SolveError(f"unknown linear solver {opts.linear_solver!r}; choose one of {', '.join(LINEAR_SOLVERS)}")
+    if opts.callbacks not in CALLBACKS:
+        raise SolveError(f"unknown callbacks {opts.callbacks!r}; choose one of {', '.join(CALLBACKS)}")
     kernel = rhs_backend(system, opts.backend)
     rhs = system.rhs if kernel is None else kernel.rhs
     from hisnet.assembly.operating import start_state  # the scenario's `start`: rest, or steady (a given y0 wins)
@@ -542,7 +538,7 @@ def integrate_scenario(system, scenario, options: SolverOptions | None = None, y
                 solver = scipy_solver(ta, y, opts.method)
             stats.segments += 1
             y_end = y
-            check = guard if isinstance(solver, _CvodeStepper) else None
+            check = guard if isinstance(solver, _CVODE_STEPPERS) else None
             if check is not None:
                 check.start(ta, y, pos["filled"])
             while True:
@@ -708,7 +704,7 @@ def _advance(solver, system, stats, Y, grid, pos, bad, failure, progress, check)
                 raise _Stop
             if bad and (solver.t > bad["t"] or "times" not in bad):
                 bad.clear()  # CVODE's trials: only once a step has passed the earliest bad rate
-            if not isinstance(solver, _CvodeStepper):  # a CVODE stepper counts its own
+            if not isinstance(solver, _CVODE_STEPPERS):  # a CVODE stepper counts its own
                 stats.steps += 1
             if not np.isfinite(solver.y).all():
                 stats.status = "failed"
@@ -720,7 +716,7 @@ def _advance(solver, system, stats, Y, grid, pos, bad, failure, progress, check)
             if filled < len(grid) and grid[filled] <= t:  # output samples passed by this step
                 hi = int(np.searchsorted(grid, t, side="right"))
                 ts = grid[filled:hi]
-                if isinstance(solver, _CvodeStepper):
+                if isinstance(solver, _CVODE_STEPPERS):
                     try:
                         Y[filled:hi] = solver.sample(ts)
                     except RuntimeError as exc:
@@ -844,6 +840,10 @@ def _cvode_stepper(system, kernel, inp, fun, bad, ta, y, tb, opts, atol, pattern
         return _CvodeStepper(rhs_into, None, ta, y, tb, opts, atol, cv_pattern, linear, perm, max_step, grid, bad)
 
     ordered = kernel.ordered(perm)
+    if linear == "band" and opts.callbacks == "auto" and inp.constant and native.available() is None:
+        lower, upper = half_bandwidths(cv_pattern, np.arange(n))
+        inputs = (inp.f_ext, inp.q_src, None)
+        return native.NativeCvodeStepper(ordered, inputs, ta, y, tb, opts, atol, lower, upper, max_step, grid, bad)
 
     def rhs_into(tt, ycv, out):
         if not ordered.rhs_into(tt, ycv, out, inp.loads(tt), inp.flows(tt), inp.road(tt)):
@@ -871,8 +871,10 @@ class _NonFinite(ArithmeticError):
 
 def _count(stats: RunStats, solver) -> None:
     if solver is not None:
+        if isinstance(solver, native.NativeCvodeStepper):
+            solver.update_counts()
         stats.nfev += solver.nfev + getattr(solver, "nfev_outside", 0)
-        if isinstance(solver, _CvodeStepper):
+        if isinstance(solver, _CVODE_STEPPERS):
             stats.steps += solver.steps
         stats.njev += solver.njev
         stats.nlu += solver.nlu

@@ -72,6 +72,9 @@ def _poison(monkeypatch, after: float, node: str = "node.right_bottom.m", value=
 
 
 BACKENDS = ["numpy", pytest.param("numba", marks=pytest.mark.skipif(not compiled.available(), reason="no numba"))]
+#: the rates are patched in Python, so CVODE calls them through scikit-sundae's Python callbacks
+#: (its direct C callbacks, hisnet.run.native, have their own failure tests in tests/unit/test_native.py)
+PY = {"callbacks": "python"}
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
@@ -80,7 +83,7 @@ def test_a_diverging_state_stops_the_run_with_its_name_time_and_line(system, mon
     _poison(monkeypatch, 0.02)
     sc = system.circuit.scenario("roll_50kNm")
     sc.end_time = float(END)
-    r = hisnet.simulate(system, sc, SolverOptions(method=method, backend=backend))
+    r = hisnet.simulate(system, sc, SolverOptions(method=method, backend=backend, **PY))
     assert r.solver["status"] == "failed" and not r.success
     msg = r.solver["message"]
     assert "node.right_bottom.m" in msg
@@ -96,7 +99,7 @@ def test_a_diverging_state_stops_the_run_with_its_name_time_and_line(system, mon
 @pytest.mark.parametrize("backend", BACKENDS)
 def test_a_non_finite_start_is_refused_before_the_first_step(system, monkeypatch, backend):
     _poison(monkeypatch, -1.0, "node.acc1.m", np.inf)
-    r = hisnet.simulate(system, system.circuit.scenario("roll_50kNm"), SolverOptions(backend=backend))
+    r = hisnet.simulate(system, system.circuit.scenario("roll_50kNm"), SolverOptions(backend=backend, **PY))
     assert r.solver["status"] == "failed"
     assert r.solver["message"].startswith("the initial state is not finite: the rate of state node.acc1.m became inf")
     assert len(r.time) == 1 and r.solver["t_reached"] == 0.0
@@ -126,7 +129,7 @@ def test_an_exception_in_the_rates_is_a_failure_not_a_crash(system, monkeypatch,
     _patch_rates(monkeypatch, hook)
     sc = system.circuit.scenario("roll_50kNm")
     sc.end_time = end
-    r = hisnet.simulate(system, sc, SolverOptions(method=method, backend=backend))
+    r = hisnet.simulate(system, sc, SolverOptions(method=method, backend=backend, **PY))
     assert r.solver["status"] == "failed", r.solver
     assert "FloatingPointError: overflow in a family" in r.solver["message"]
     assert earliest - 1e-9 <= r.time[-1] <= t_fail + 1e-4 and r.solver["t_reached"] == r.time[-1]
@@ -135,7 +138,9 @@ def test_an_exception_in_the_rates_is_a_failure_not_a_crash(system, monkeypatch,
 def test_cli_failure_writes_the_results_up_to_the_failure(halfcar_path, tmp_path, monkeypatch):
     _poison(monkeypatch, 0.02)
     out = tmp_path / "failed"
-    code, _, err = run_cli("run", halfcar_path, "-s", "roll_50kNm", "--end-time", END, "-o", out, "-q")
+    code, _, err = run_cli(
+        "run", halfcar_path, "-s", "roll_50kNm", "--end-time", END, "-o", out, "-q", "--set", "solver.callbacks=python"
+    )
     assert code == EXIT_SOLVER
     assert "error: the rate of state node.right_bottom.m became nan (state 2e+06) at t = 0.02" in err
     assert "results up to t = " in err and str(out) in err
@@ -152,7 +157,9 @@ def test_cli_interrupt_writes_what_it_computed_and_says_so(halfcar_path, tmp_pat
 
     _patch_rates(monkeypatch, hook)
     out = tmp_path / "stopped"
-    code, _, err = run_cli("run", halfcar_path, "-s", "roll_50kNm", "--end-time", END, "-o", out, "-q")
+    code, _, err = run_cli(
+        "run", halfcar_path, "-s", "roll_50kNm", "--end-time", END, "-o", out, "-q", "--set", "solver.callbacks=python"
+    )
     assert code == EXIT_INTERRUPT
     assert "interrupted: interrupted by the user at t = 0.01" in err and f"results up to then are in {out}" in err
     back = Result.load(out)

@@ -1,0 +1,592 @@
+"""CVODE without Python in its steps: the SUNDIALS libraries that scikit-sundae ships, called
+through ctypes, with the compiled kernel's right-hand side and Jacobian as C callbacks.
+
+Why: scikit-sundae calls back into Python for every right-hand side and every Jacobian. Each
+crossing (the N_Vectors wrapped as numpy arrays, the Python callback, the inputs looked up, numba's
+dispatch) costs some 10 us, about what the compiled kernel itself takes on the half car (152
+states), and a band Jacobian is filled as an n-by-n array that is then copied into band storage.
+``tools/bench.py`` times both paths (its row "through scikit-sundae's Python callbacks"). Here CVODE
+is created and driven by ctypes calls (one ``CVode`` call per output time), and it calls two numba
+``cfunc`` callbacks, :func:`_rhs_cb` and :func:`_jac_cb`, which read the state from CVODE's vectors
+and call the kernel (:mod:`hisnet.assembly.compiled`) directly; the Jacobian is written straight into
+CVODE's band matrix. The integration is the same (the same CVODE, BDF order, tolerances, band
+half-bandwidths, grouped finite-difference Jacobian, maximum step and stop time), so the steps
+match scikit-sundae's to round-off; ``tests/unit/test_native.py`` holds them together.
+
+Used by :func:`hisnet.run.solve.integrate_scenario` for a segment whose inputs cannot change inside
+it (constant loads and source flows, a flat road: the paper's pulses between their edges) when the
+compiled kernel and the band solver are in use; any other segment, or a machine where the
+libraries cannot be found or their layout is not the one expected (:func:`available` says why),
+keeps scikit-sundae.
+
+The callbacks read CVODE's vectors through the serial N_Vector's layout (its content pointer, then
+the data pointer after the length and ownership flag: SUNDIALS 6 and 7), which :func:`available`
+checks against ``N_VGetArrayPointer`` before any run. A non-finite rate makes the right-hand side
+return 1, SUNDIALS' recoverable failure: CVODE retries with a smaller step, and after its retries
+the run fails with the first such state kept for the message. The callbacks' module is generated
+beside the compiled kernel's (``_CALLBACKS_SOURCE``), compiled once per machine and kernel (some
+3 s) and then loaded from numba's cache (some 0.4 s).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import functools
+import glob
+import hashlib
+import os
+
+import numpy as np
+
+#: CVODE's constants (cvode.h)
+CV_BDF = 2
+CV_NORMAL = 1
+CV_SUCCESS = 0
+CV_TSTOP_RETURN = 1
+
+#: user-data slots (an int64 array whose address CVODE hands to the callbacks)
+(
+    U_N,  # number of states
+    U_DATA_OFF,  # byte offset of the data pointer in a serial N_Vector's content
+    U_PERM,
+    U_YSYS,
+    U_FSYS,
+    U_FEXT,
+    U_N_FEXT,
+    U_QSRC,
+    U_N_QSRC,
+    U_ZR,
+    U_ZRD,
+    U_N_ROAD,
+    U_FP,
+    U_N_FP,
+    U_IP,
+    U_N_IP,
+    U_BAND,  # CVODE's band matrix data (the matrix given to CVodeSetLinearSolver)
+    U_LDIM,
+    U_SMU,
+    U_ROWS,
+    U_COLS,
+    U_NNZ,
+    U_JDATA,
+    U_Y0,  # the kernel's Jacobian slots: the state and rates it differences about
+    U_F0,
+    U_BAD,  # float64[2 + n]: flag, time, state of the earliest non-finite rate
+    U_SIZE,
+) = range(27)
+
+
+class NativeUnavailable(RuntimeError):
+    """The SUNDIALS libraries could not be used directly (the reason is the message)."""
+
+
+def _lib_dir() -> str:
+    import sksundae
+
+    root = os.path.dirname(os.path.dirname(sksundae.__file__))
+    for name in ("scikit_sundae.libs", "sksundae.libs"):
+        d = os.path.join(root, name)
+        if os.path.isdir(d):
+            return d
+    raise NativeUnavailable(f"scikit-sundae's bundled libraries are not in {root}")
+
+
+def _find(d: str, stem: str) -> str:
+    hits = sorted(glob.glob(os.path.join(d, f"lib{stem}-*.so*")) + glob.glob(os.path.join(d, f"lib{stem}.so*")))
+    if not hits:
+        raise NativeUnavailable(f"lib{stem} is not among scikit-sundae's libraries in {d}")
+    return hits[0]
+
+
+class _Sundials:
+    """The functions of SUNDIALS' core, CVODE, serial vector, band matrix and band solver that a
+    run calls, with their argument types."""
+
+    def __init__(self):
+        import sksundae._cy_common as common
+        import sksundae._cy_cvode  # noqa: F401 - loads the libraries into the process
+
+        cfg = common.config
+        if cfg.get("SUNDIALS_FLOAT_TYPE") != "double":
+            raise NativeUnavailable(f"SUNDIALS was built for {cfg.get('SUNDIALS_FLOAT_TYPE')}, not double")
+        idx = {"int": ctypes.c_int32, "long int": ctypes.c_int64}.get(cfg.get("SUNDIALS_INT_TYPE"))
+        if idx is None:
+            raise NativeUnavailable(f"unknown SUNDIALS index type {cfg.get('SUNDIALS_INT_TYPE')!r}")
+        self.index = idx
+        d = _lib_dir()
+        libs = [ctypes.CDLL(_find(d, s)) for s in ("sundials_core", "sundials_nvecserial", "sundials_sunmatrixband")]
+        libs += [ctypes.CDLL(_find(d, s)) for s in ("sundials_sunlinsolband", "sundials_cvode")]
+        core, nvec, mat, ls, cv = libs
+        P, I, D, L = ctypes.c_void_p, ctypes.c_int, ctypes.c_double, ctypes.c_long
+        PL = ctypes.POINTER(ctypes.c_long)
+
+        def fn(lib, name, res, *args):
+            f = getattr(lib, name)
+            f.restype, f.argtypes = res, list(args)
+            setattr(self, name, f)
+
+        fn(core, "SUNContext_Create", I, I, ctypes.POINTER(P))
+        fn(core, "SUNContext_Free", I, ctypes.POINTER(P))
+        fn(core, "SUNContext_ClearErrHandlers", I, P)
+        fn(nvec, "N_VNew_Serial", P, idx, P)
+        fn(nvec, "N_VGetArrayPointer", ctypes.POINTER(D), P)
+        fn(core, "N_VDestroy", None, P)
+        fn(mat, "SUNBandMatrix", P, idx, idx, idx, P)
+        fn(mat, "SUNBandMatrix_Data", ctypes.POINTER(D), P)
+        fn(mat, "SUNBandMatrix_LDim", idx, P)
+        fn(mat, "SUNBandMatrix_StoredUpperBandwidth", idx, P)
+        fn(core, "SUNMatDestroy", None, P)
+        fn(ls, "SUNLinSol_Band", P, P, P, P)
+        fn(core, "SUNLinSolFree", I, P)
+        fn(cv, "CVodeCreate", P, I, P)
+        fn(cv, "CVodeInit", I, P, P, D, P)
+        fn(cv, "CVodeSVtolerances", I, P, D, P)
+        fn(cv, "CVodeSetUserData", I, P, P)
+        fn(cv, "CVodeSetLinearSolver", I, P, P, P)
+        fn(cv, "CVodeSetJacFn", I, P, P)
+        fn(cv, "CVodeSetMaxOrd", I, P, I)
+        fn(cv, "CVodeSetMaxNumSteps", I, P, L)
+        fn(cv, "CVodeSetMaxStep", I, P, D)
+        fn(cv, "CVodeSetStopTime", I, P, D)
+        fn(cv, "CVode", I, P, D, P, ctypes.POINTER(D), I)
+        fn(cv, "CVodeGetDky", I, P, D, I, P)
+        fn(cv, "CVodeGetNumSteps", I, P, PL)
+        fn(cv, "CVodeGetNumRhsEvals", I, P, PL)
+        fn(cv, "CVodeGetNumJacEvals", I, P, PL)
+        fn(cv, "CVodeGetNumLinSolvSetups", I, P, PL)
+        fn(cv, "CVodeGetReturnFlagName", ctypes.c_char_p, L)
+        fn(cv, "CVodeFree", None, ctypes.POINTER(P))
+        self.data_offset = self._data_offset()
+
+    def _data_offset(self) -> int:
+        """The byte offset of the data pointer in a serial N_Vector's content, found by reading a
+        new vector's content against ``N_VGetArrayPointer`` (the callbacks read it so)."""
+        ctx = ctypes.c_void_p()
+        if self.SUNContext_Create(0, ctypes.byref(ctx)) != 0:
+            raise NativeUnavailable("SUNContext_Create failed")
+        try:
+            v = self.N_VNew_Serial(3, ctx)
+            try:
+                want = ctypes.cast(self.N_VGetArrayPointer(v), ctypes.c_void_p).value
+                content = ctypes.c_void_p.from_address(v).value
+                for off in (8, 16):
+                    if ctypes.c_void_p.from_address(content + off).value == want:
+                        return off
+                raise NativeUnavailable("the serial N_Vector's layout is not the one the callbacks read")
+            finally:
+                self.N_VDestroy(v)
+        finally:
+            self.SUNContext_Free(ctypes.byref(ctx))
+
+
+@functools.lru_cache(maxsize=1)
+def _sundials() -> _Sundials:
+    return _Sundials()
+
+
+# the callbacks' module, written next to the compiled kernel's (it imports the kernel's functions
+# from it by name) so that numba caches both; ``{kernel}`` is the kernel module's name, ``{slots}``
+# the user-data slot numbers
+_CALLBACKS_SOURCE = '''"""hisnet's CVODE callbacks, generated by hisnet.run.native: do not edit."""
+
+import math
+
+from numba import carray, cfunc, njit, types
+from numba.extending import intrinsic
+
+from {kernel} import _jacobian_kernel, _rhs_ordered
+
+{slots}
+
+
+@intrinsic
+def _f64p(typingctx, addr):
+    sig = types.CPointer(types.float64)(types.int64)
+
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], context.get_value_type(types.CPointer(types.float64)))
+
+    return sig, codegen
+
+
+@intrinsic
+def _i64p(typingctx, addr):
+    sig = types.CPointer(types.int64)(types.int64)
+
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], context.get_value_type(types.CPointer(types.int64)))
+
+    return sig, codegen
+
+
+@intrinsic
+def _addr(typingctx, ptr):
+    sig = types.int64(types.voidptr)
+
+    def codegen(context, builder, signature, args):
+        return builder.ptrtoint(args[0], context.get_value_type(types.int64))
+
+    return sig, codegen
+
+
+@njit(inline="always", cache=True)
+def _vec(u, nv):
+    """The data of the serial N_Vector ``nv`` (a pointer) as a float64 array of u[U_N]."""
+    content = carray(_i64p(_addr(nv)), 1)[0]
+    return carray(_f64p(carray(_i64p(content + u[U_DATA_OFF]), 1)[0]), u[U_N])
+
+
+@njit(inline="always", cache=True)
+def _f(u, slot, n):
+    return carray(_f64p(u[slot]), n)
+
+
+RHS_SIG = types.int32(types.float64, types.voidptr, types.voidptr, types.voidptr)
+JAC_SIG = types.int32(types.float64, *([types.voidptr] * 7))
+
+
+@cfunc(RHS_SIG, nopython=True, cache=True)
+def rhs_cb(t, y, ydot, ud):
+    """CVRhsFn: the kernel's rates of CVODE's state ``y`` into ``ydot``; 1 (retry) if one is not finite."""
+    u = carray(_i64p(_addr(ud)), U_SIZE)
+    n = u[U_N]
+    yv = _vec(u, y)
+    perm = carray(_i64p(u[U_PERM]), n)
+    ok = _rhs_ordered(
+        yv,
+        perm,
+        _f(u, U_YSYS, n),
+        _f(u, U_FSYS, n),
+        _f(u, U_FEXT, u[U_N_FEXT]),
+        _f(u, U_QSRC, u[U_N_QSRC]),
+        _f(u, U_ZR, u[U_N_ROAD]),
+        _f(u, U_ZRD, u[U_N_ROAD]),
+        _vec(u, ydot),
+        _f(u, U_FP, u[U_N_FP]),
+        carray(_i64p(u[U_IP]), u[U_N_IP]),
+    )
+    if ok:
+        return 0
+    bad = _f(u, U_BAD, n + 2)
+    if bad[0] == 0.0 or t < bad[1]:  # the earliest non-finite rate, in the system's order
+        bad[0] = 1.0
+        bad[1] = t
+        for k in range(n):
+            bad[2 + perm[k]] = yv[k]
+    return 1
+
+
+@cfunc(JAC_SIG, nopython=True, cache=True)
+def jac_cb(t, y, fy, jm, ud, tmp1, tmp2, tmp3):
+    """CVLsJacFn: the kernel's grouped difference Jacobian about ``y`` (rates ``fy``), written into
+    the band matrix whose data, leading dimension and stored upper bandwidth the user data holds."""
+    u = carray(_i64p(_addr(ud)), U_SIZE)
+    n = u[U_N]
+    yv = _vec(u, y)
+    fv = _vec(u, fy)
+    perm = carray(_i64p(u[U_PERM]), n)
+    y0 = _f(u, U_Y0, n)
+    f0 = _f(u, U_F0, n)
+    for k in range(n):
+        y0[perm[k]] = yv[k]
+        f0[perm[k]] = fv[k]
+    nnz = u[U_NNZ]
+    data = _f(u, U_JDATA, nnz)
+    _jacobian_kernel(
+        _f(u, U_FEXT, u[U_N_FEXT]),
+        _f(u, U_QSRC, u[U_N_QSRC]),
+        _f(u, U_ZR, u[U_N_ROAD]),
+        _f(u, U_ZRD, u[U_N_ROAD]),
+        False,
+        data,
+        _f(u, U_FP, u[U_N_FP]),
+        carray(_i64p(u[U_IP]), u[U_N_IP]),
+    )
+    ldim = u[U_LDIM]
+    smu = u[U_SMU]
+    band = _f(u, U_BAND, ldim * n)
+    rows = carray(_i64p(u[U_ROWS]), nnz)
+    cols = carray(_i64p(u[U_COLS]), nnz)
+    finite = True
+    for e in range(nnz):
+        i = rows[e]
+        j = cols[e]
+        band[j * ldim + i - j + smu] = data[e]
+        if not math.isfinite(data[e]):
+            finite = False
+    return 0 if finite else 1
+'''
+
+
+@functools.lru_cache(maxsize=1)
+def _callbacks():
+    """The two C callbacks (numba cfunc objects): the module of ``_CALLBACKS_SOURCE``, written
+    beside the compiled kernel's and imported, compiled once per machine and kernel (numba's
+    cache), then loaded."""
+    import importlib.util
+    import sys
+
+    from hisnet.assembly import compiled
+
+    compiled._jit()  # the kernel module imported, its functions made dispatchers
+    kernel = compiled.kernel_file()
+    slots = "\n".join(f"{k} = {v}" for k, v in sorted(globals().items()) if k.startswith("U_") and isinstance(v, int))
+    text = _CALLBACKS_SOURCE.format(kernel=kernel.stem, slots=slots)
+    key = hashlib.sha256(text.encode()).hexdigest()[:12]
+    path = kernel.with_name(f"{kernel.stem}_cvode_{key}.py")
+    if not path.is_file() or path.read_text(encoding="utf-8") != text:
+        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+        tmp.write_text(text, encoding="utf-8")
+        os.replace(tmp, path)  # atomic: another process may be reading it
+    name = path.stem
+    module = sys.modules.get(name)
+    if module is None:
+        spec = importlib.util.spec_from_file_location(name, path)
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[name] = module
+        spec.loader.exec_module(module)
+    return module.rhs_cb, module.jac_cb
+
+
+def available() -> str | None:
+    """None when CVODE can be driven directly here, else why not."""
+    try:
+        _sundials()
+        from hisnet.assembly import compiled
+
+        if not compiled.available():
+            return "numba is not installed"
+    except (NativeUnavailable, OSError, AttributeError, ImportError) as exc:
+        return str(exc)
+    return None
+
+
+def _address(a: np.ndarray) -> int:
+    return int(a.ctypes.data)
+
+
+class SegmentOutputs:
+    """The output times a CVODE segment stops at, and its samples: the part of a CVODE stepper that
+    does not depend on how CVODE is called (:class:`NativeCvodeStepper` here, scikit-sundae's in
+    :mod:`hisnet.run.solve`). A subclass calls :meth:`_start` and gives :meth:`_interpolate`."""
+
+    def _start(self, t0, y0, t_bound, grid) -> None:
+        self.t, self.y = float(t0), np.array(y0, dtype=float)
+        self.t_bound = float(t_bound)
+        # the output times this segment passes, then its end; one within round-off of the start
+        # takes the start's state (CVODE refuses an output time that close: "tout too close to t0")
+        near = 64.0 * np.finfo(float).eps * max(abs(t0), abs(t_bound))
+        self._y0, self._near = self.y, t0 + near
+        inside = grid[(grid > self._near) & (grid < t_bound)]
+        self._targets = [float(tk) for tk in inside] + [float(t_bound)]
+        self._next = 0
+        self.status = "running"
+        self.nfev = self.njev = self.nlu = 0
+
+    def _reached(self, t, y, target) -> None:
+        """A ``step()`` to ``target`` returned at time ``t`` with the state ``y`` (system order)."""
+        self.t, self.y = float(t), y
+        if self.t >= target:
+            self._next += 1
+        if self.t >= self.t_bound:
+            self.status = "finished"
+
+    def _interpolate(self, tk: float) -> np.ndarray:  # pragma: no cover - each subclass gives its own
+        raise NotImplementedError
+
+    def sample(self, ts):
+        """The states at output times ``ts`` (s), none later than the last ``step()``'s time: each
+        is a time ``step()`` stopped at (the last one) or lies within round-off of the segment's
+        start (its state), so CVODE is never asked to interpolate outside its last step."""
+        out = np.empty((len(ts), len(self.y)))
+        for k, tk in enumerate(ts):
+            if tk >= self.t:
+                out[k] = self.y
+            elif tk <= self._near:
+                out[k] = self._y0
+            else:
+                out[k] = self._interpolate(float(tk))
+        return out
+
+
+class NativeCvodeStepper(SegmentOutputs):
+    """CVODE's BDF with the band solver over one segment whose inputs are constant: the interface
+    of :class:`hisnet.run.solve._CvodeStepper` (``step``, ``sample``, ``t``, ``y``, ``status``,
+    ``steps``, ``nfev``, ``njev``, ``nlu``), with ``ordered`` an
+    :class:`hisnet.assembly.compiled.OrderedRHS` (its ``perm`` is CVODE's order) and ``inputs``
+    the segment's loads, source flows and road (``(f_ext, q_src, road)``, road None: flat). When a
+    step fails, ``bad`` (a dict, the solver's record of the earliest non-finite rate) gets that
+    rate's time, state and rates, as scikit-sundae's Python callback would have written them."""
+
+    def __init__(self, ordered, inputs, t0, y0, t_bound, opts, atol, lower, upper, max_step, grid, bad=None):
+        lib = _sundials()
+        rhs_cb, jac_cb = _callbacks()
+        self._lib = lib
+        base = ordered.base
+        n = base.n_states
+        self._perm = perm = ordered.perm
+        self._iperm = np.argsort(perm)
+        f_ext, q_src, zr, zrd = base._inputs(*inputs)
+        # every array whose address the callbacks read is kept on self for the stepper's life
+        self._keep = keep = dict(
+            perm=perm,
+            ysys=np.empty(n),
+            fsys=np.empty(n),
+            f_ext=np.array(f_ext, dtype=float),
+            q_src=np.array(q_src, dtype=float),
+            zr=np.array(zr, dtype=float),
+            zrd=np.array(zrd, dtype=float),
+            fp=base._fp,
+            ip=base._ip,
+            rows=ordered.rows,
+            cols=ordered.cols,
+            jdata=np.empty(base.jac_pattern.nnz),
+            bad=np.zeros(n + 2),
+        )
+        self._bad = keep["bad"]
+        self._bad_record = bad
+        self._base, self._inputs = base, (f_ext, q_src, zr, zrd)
+        self.n_groups = base.n_groups
+        self._ctx = ctypes.c_void_p()
+        self._mem = ctypes.c_void_p()
+        self._vectors = []
+        self._A = self._LS = None
+        if lib.SUNContext_Create(0, ctypes.byref(self._ctx)) != 0:
+            raise RuntimeError("SUNContext_Create failed")
+        lib.SUNContext_ClearErrHandlers(self._ctx)  # failures come back as return flags
+        self._y = self._vector(np.asarray(y0, dtype=float)[perm])
+        tol = self._vector(np.asarray(atol, dtype=float)[perm])
+        self._out = self._vector(np.zeros(n))
+        self._A = lib.SUNBandMatrix(n, upper, lower, self._ctx)
+        self._LS = lib.SUNLinSol_Band(self._y, self._A, self._ctx)
+        if not (self._A and self._LS):
+            raise RuntimeError("SUNDIALS could not create the band matrix or its solver")
+        band = ctypes.cast(lib.SUNBandMatrix_Data(self._A), ctypes.c_void_p).value
+        u = np.zeros(U_SIZE, dtype=np.int64)
+        u[U_N], u[U_DATA_OFF] = n, lib.data_offset
+        for slot, key in (
+            (U_PERM, "perm"),
+            (U_YSYS, "ysys"),
+            (U_FSYS, "fsys"),
+            (U_FEXT, "f_ext"),
+            (U_QSRC, "q_src"),
+            (U_ZR, "zr"),
+            (U_ZRD, "zrd"),
+            (U_FP, "fp"),
+            (U_IP, "ip"),
+            (U_ROWS, "rows"),
+            (U_COLS, "cols"),
+            (U_JDATA, "jdata"),
+            (U_BAD, "bad"),
+        ):
+            u[slot] = _address(keep[key])
+        u[U_N_FEXT], u[U_N_QSRC], u[U_N_ROAD] = len(keep["f_ext"]), len(keep["q_src"]), len(keep["zr"])
+        u[U_N_FP], u[U_N_IP] = len(base._fp), len(base._ip)
+        u[U_BAND], u[U_LDIM], u[U_SMU] = (
+            band,
+            lib.SUNBandMatrix_LDim(self._A),
+            lib.SUNBandMatrix_StoredUpperBandwidth(self._A),
+        )
+        u[U_NNZ] = base.jac_pattern.nnz
+        u[U_Y0], u[U_F0] = _address(base._y0), _address(base._f0)
+        keep["u"] = u
+        mem = lib.CVodeCreate(CV_BDF, self._ctx)
+        if not mem:
+            raise RuntimeError("CVodeCreate failed")
+        self._mem = ctypes.c_void_p(mem)
+        checks = (
+            ("CVodeInit", lib.CVodeInit(self._mem, rhs_cb.address, float(t0), self._y)),
+            ("CVodeSVtolerances", lib.CVodeSVtolerances(self._mem, float(opts.rtol), tol)),
+            ("CVodeSetUserData", lib.CVodeSetUserData(self._mem, _address(u))),
+            ("CVodeSetLinearSolver", lib.CVodeSetLinearSolver(self._mem, self._LS, self._A)),
+            ("CVodeSetJacFn", lib.CVodeSetJacFn(self._mem, jac_cb.address)),
+            ("CVodeSetMaxOrd", lib.CVodeSetMaxOrd(self._mem, int(opts.max_order))),
+            ("CVodeSetMaxNumSteps", lib.CVodeSetMaxNumSteps(self._mem, 1_000_000)),
+            ("CVodeSetMaxStep", lib.CVodeSetMaxStep(self._mem, float(max_step) if np.isfinite(max_step) else 0.0)),
+            ("CVodeSetStopTime", lib.CVodeSetStopTime(self._mem, float(t_bound))),
+        )
+        for name, flag in checks:
+            if flag < 0:
+                raise RuntimeError(f"{name} failed: {self._flag_name(flag)}")
+        self._tret = ctypes.c_double()
+        self._start(t0, y0, t_bound, grid)
+        self.nfev_outside = 0
+        self._steps = 0
+        self._out_view = np.ctypeslib.as_array(lib.N_VGetArrayPointer(self._out), shape=(n,))
+
+    def _vector(self, values: np.ndarray):
+        v = self._lib.N_VNew_Serial(len(values), self._ctx)
+        if not v:
+            raise MemoryError("N_VNew_Serial failed")
+        self._vectors.append(v)
+        np.ctypeslib.as_array(self._lib.N_VGetArrayPointer(v), shape=(len(values),))[:] = values
+        return v
+
+    def _flag_name(self, flag: int) -> str:
+        name = self._lib.CVodeGetReturnFlagName(flag)
+        return name.decode() if name else str(flag)
+
+    def _counter(self, get) -> int:
+        c = ctypes.c_long()
+        get(self._mem, ctypes.byref(c))
+        return int(c.value)
+
+    def update_counts(self) -> None:
+        """Read CVODE's counters into ``steps``, ``nfev``, ``njev``, ``nlu`` (done when the segment
+        ends or fails, and by the solver before it reads them after an interruption)."""
+        lib = self._lib
+        self._steps = self._counter(lib.CVodeGetNumSteps)
+        self.nfev = self._counter(lib.CVodeGetNumRhsEvals)
+        self.njev = self._counter(lib.CVodeGetNumJacEvals)
+        self.nlu = self._counter(lib.CVodeGetNumLinSolvSetups)
+        self.nfev_outside = self.njev * self.n_groups
+
+    @property
+    def steps(self) -> int:
+        return self._steps
+
+    def step(self):
+        target = self._targets[self._next]
+        flag = self._lib.CVode(self._mem, target, self._out, ctypes.byref(self._tret), CV_NORMAL)
+        if flag < 0:
+            self.update_counts()
+            self.status = "failed"
+            b = self._bad
+            if b[0] and self._bad_record is not None and not self._bad_record:
+                y = b[2:].copy()
+                f_ext, q_src, zr, zrd = self._inputs
+                dy = self._base.rhs(float(b[1]), y, f_ext, q_src, (zr, zrd))
+                self._bad_record.update(t=float(b[1]), y=y, dy=dy)
+            return f"CVODE returned {self._flag_name(flag)}"
+        self._reached(self._tret.value, self._out_view[self._iperm], target)
+        if self.status == "finished":
+            self.update_counts()
+        return None
+
+    def _interpolate(self, tk: float) -> np.ndarray:
+        flag = self._lib.CVodeGetDky(self._mem, tk, 0, self._out)
+        if flag < 0:  # never a sample CVODE could not give
+            raise RuntimeError(f"CVODE could not interpolate t = {tk:.9g} s: {self._flag_name(flag)}")
+        return self._out_view[self._iperm]
+
+    def close(self) -> None:
+        """Free CVODE's memory (also done when the stepper is collected)."""
+        lib = getattr(self, "_lib", None)
+        if lib is None:
+            return
+        if self._mem:
+            lib.CVodeFree(ctypes.byref(self._mem))
+        if self._LS:
+            lib.SUNLinSolFree(self._LS)
+        if self._A:
+            lib.SUNMatDestroy(self._A)
+        for v in self._vectors:
+            lib.N_VDestroy(v)
+        self._vectors = []
+        self._LS = self._A = None
+        if self._ctx:
+            lib.SUNContext_Free(ctypes.byref(self._ctx))
+        self._lib = None
+
+    def __del__(self):
+        self.close()

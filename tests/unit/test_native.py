@@ -1,0 +1,104 @@
+"""CVODE driven directly (hisnet.run.native): the same integration as through scikit-sundae, its
+failures and interruptions handled like the other path's, and used only where it applies."""
+
+from __future__ import annotations
+
+import os
+import signal
+import threading
+
+import numpy as np
+import pytest
+
+import hisnet
+from hisnet.assembly import compiled
+from hisnet.run import native, solve
+from hisnet.run.solve import SolverOptions, integrate_scenario
+
+pytestmark = pytest.mark.skipif(not compiled.available(), reason="no numba")
+
+
+@pytest.fixture(scope="module")
+def half(halfcar_path):
+    return hisnet.assemble(hisnet.load(halfcar_path))
+
+
+def test_the_libraries_are_found_and_their_layout_is_the_expected_one():
+    # a machine where this fails runs every scenario through scikit-sundae: slower, not wrong
+    assert native.available() is None
+
+
+def test_the_direct_calls_integrate_exactly_as_scikit_sundae_does(half):
+    """The same CVODE with the same settings, right-hand side and Jacobian: the same output to the
+    last bit, the same right-hand side and Jacobian counts. The step counts differ only by the
+    scikit-sundae path's count of CVODE's start-up calls (one to three a segment)."""
+    sc = half.circuit.scenario("roll_50kNm")
+    sc.end_time = 0.4
+    runs = {cb: integrate_scenario(half, sc, SolverOptions(callbacks=cb)) for cb in ("python", "auto")}
+    (t_py, y_py, st_py), (t_c, y_c, st_c) = runs["python"], runs["auto"]
+    assert st_py.success and st_c.success
+    np.testing.assert_array_equal(t_py, t_c)
+    scale = np.abs(y_py).max(axis=0) + 1e-300
+    assert (np.abs(y_c - y_py).max(axis=0) / scale).max() < 1e-12
+    assert st_c.nfev == st_py.nfev and st_c.njev == st_py.njev
+    assert 0 <= st_py.steps - st_c.steps <= 3 * st_c.segments
+    assert st_c.steps > 1000  # the pulse and the first roll peak: thousands of steps
+
+
+def test_only_segments_whose_inputs_are_constant_are_driven_directly(half, monkeypatch):
+    made = []
+    original = native.NativeCvodeStepper.__init__
+
+    def spy(self, *args, **kwargs):
+        made.append(args[2])  # the segment's start time
+        original(self, *args, **kwargs)
+
+    monkeypatch.setattr(native.NativeCvodeStepper, "__init__", spy)
+    pulse = half.circuit.scenario("roll_50kNm")
+    pulse.end_time = 0.15  # three segments: before, during and after the 10 ms pulse
+    _, _, st = integrate_scenario(half, pulse, SolverOptions())
+    assert st.success and st.segments == 3 and made == pytest.approx([0.0, 0.1, 0.11])
+    made.clear()
+    ramp = half.circuit.scenario("handling_ramp_08g")  # a lateral acceleration: loads that change in time
+    ramp.end_time = 0.05
+    _, _, st = integrate_scenario(half, ramp, SolverOptions())
+    assert st.success and not made
+    _, _, st = integrate_scenario(half, pulse, SolverOptions(callbacks="python"))
+    assert st.success and not made
+
+
+def test_a_non_finite_rate_in_the_c_callback_fails_the_run_naming_the_state(half, monkeypatch):
+    """The kernel's roll-gravity coefficient made NaN: the initial check (numpy's right-hand side)
+    passes, the C callback's first rates are not finite, CVODE retries and gives up, and the run
+    fails with the state whose rate went bad, as the Python path's message says it."""
+    kernel = solve.rhs_backend(half, "numba")
+    monkeypatch.setattr(solve, "rhs_backend", lambda system, backend="auto": kernel.with_roll_gravity(np.nan))
+    sc = half.circuit.scenario("roll_50kNm")
+    sc.end_time = 0.05
+    r = hisnet.simulate(half, sc, SolverOptions())
+    assert r.solver["status"] == "failed" and not r.success
+    assert "the rate of state body.roll.dot became nan" in r.solver["message"]
+    assert "CVODE returned" in r.solver["message"]
+    assert len(r.time) == 1  # nothing past the start was computed
+
+
+def test_an_interrupt_during_a_direct_run_keeps_what_was_computed(half, monkeypatch):
+    """Ctrl-C while CVODE runs in C: Python sees it when CVODE returns at the next output time."""
+    original = native.NativeCvodeStepper.step
+    timer = []
+
+    def step(self):
+        if not timer:  # a SIGINT 0.2 s into the first direct step's run
+            timer.append(threading.Timer(0.2, os.kill, (os.getpid(), signal.SIGINT)))
+            timer[0].start()
+        return original(self)
+
+    monkeypatch.setattr(native.NativeCvodeStepper, "step", step)
+    sc = half.circuit.scenario("roll_50kNm")
+    sc.end_time = 30.0  # far longer than 0.2 s of wall time
+    try:
+        r = hisnet.simulate(half, sc, SolverOptions())
+    finally:
+        timer[0].cancel()
+    assert r.solver["status"] == "interrupted"
+    assert 0.0 < r.time[-1] < 30.0 and np.all(np.isfinite(r["body.roll"]))
