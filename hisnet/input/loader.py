@@ -93,7 +93,8 @@ SOLVER_PARAMS = (
         "callbacks",
         "choice",
         "how CVODE calls the compiled right-hand side: `auto` (from C, no Python in a step, where a "
-        "segment's inputs are constant and the solver is band) or `python` (scikit-sundae's callbacks)",
+        "segment's loads and flows are constant, its road flat or ISO 8608 at a constant speed, and the "
+        "solver band) or `python` (scikit-sundae's callbacks)",
         default="auto",
         choices=("auto", "python"),
     ),

@@ -13,8 +13,9 @@ CVODE's band matrix. The integration is the same (the same CVODE, BDF order, tol
 half-bandwidths, grouped finite-difference Jacobian, maximum step and stop time), so the steps
 match scikit-sundae's to round-off; ``tests/unit/test_native.py`` holds them together.
 
-Used by :func:`hisnet.run.solve.integrate_scenario` for a segment whose inputs cannot change inside
-it (constant loads and source flows, a flat road: the paper's pulses between their edges) when the
+Used by :func:`hisnet.run.solve.integrate_scenario` for a segment whose loads and source flows
+cannot change inside it (the paper's pulses between their edges) and whose road is flat or one the
+callbacks evaluate themselves (:func:`pack_road`: an ISO 8608 road at a constant speed), when the
 compiled kernel and the band solver are in use; any other segment, or a machine where the
 libraries cannot be found or their layout is not the one expected (:func:`available` says why),
 keeps scikit-sundae.
@@ -72,8 +73,12 @@ CV_TSTOP_RETURN = 1
     U_Y0,  # the kernel's Jacobian slots: the state and rates it differences about
     U_F0,
     U_BAD,  # float64[2 + n]: flag, time, state of the earliest non-finite rate
+    U_ROAD_I,  # a road driven at a constant speed (see pack_road): its int64 and float64 arrays
+    U_N_ROAD_I,
+    U_ROAD_F,
+    U_N_ROAD_F,
     U_SIZE,
-) = range(27)
+) = range(31)
 
 
 class NativeUnavailable(RuntimeError):
@@ -241,6 +246,42 @@ def _f(u, slot, n):
     return carray(_f64p(u[slot]), n)
 
 
+@njit(cache=True)
+def _road(u, t):
+    """The tyre contacts' heights and rates at time ``t`` into the ZR and ZRD slots, from the road
+    of hisnet.run.native.pack_road (nothing when there is none): TrackWheel.__call__ and
+    _Periodic.__call__ of hisnet.input, operation for operation."""
+    ni = u[U_N_ROAD_I]
+    if ni == 0:
+        return
+    ri = carray(_i64p(u[U_ROAD_I]), ni)
+    rf = _f(u, U_ROAD_F, u[U_N_ROAD_F])
+    zr = _f(u, U_ZR, u[U_N_ROAD])
+    zrd = _f(u, U_ZRD, u[U_N_ROAD])
+    for k in range(u[U_N_ROAD]):
+        zr[k] = 0.0
+        zrd[k] = 0.0
+    n_entries = ri[0]
+    for e in range(n_entries):
+        k = ri[2 + 2 * e]
+        p = ri[3 + 2 * e]
+        n_int = ri[2 + 2 * n_entries + p]
+        v = rf[3 * e + 2]
+        x = rf[3 * e] + v * t + rf[3 * e + 1]
+        length = rf[3 * n_entries + 3 * p]
+        spacing = rf[3 * n_entries + 3 * p + 1]
+        base = int(rf[3 * n_entries + 3 * p + 2])
+        xm = x % length
+        i = min(int(xm / spacing), n_int - 1)
+        uu = xm - i * spacing
+        c0 = rf[base + 4 * i]
+        c1 = rf[base + 4 * i + 1]
+        c2 = rf[base + 4 * i + 2]
+        c3 = rf[base + 4 * i + 3]
+        zr[k] += ((c0 * uu + c1) * uu + c2) * uu + c3
+        zrd[k] += ((3.0 * c0 * uu + 2.0 * c1) * uu + c2) * v
+
+
 RHS_SIG = types.int32(types.float64, types.voidptr, types.voidptr, types.voidptr)
 JAC_SIG = types.int32(types.float64, *([types.voidptr] * 7))
 
@@ -252,6 +293,7 @@ def rhs_cb(t, y, ydot, ud):
     n = u[U_N]
     yv = _vec(u, y)
     perm = carray(_i64p(u[U_PERM]), n)
+    _road(u, t)
     ok = _rhs_ordered(
         yv,
         perm,
@@ -290,6 +332,7 @@ def jac_cb(t, y, fy, jm, ud, tmp1, tmp2, tmp3):
     for k in range(n):
         y0[perm[k]] = yv[k]
         f0[perm[k]] = fv[k]
+    _road(u, t)
     nnz = u[U_NNZ]
     data = _f(u, U_JDATA, nnz)
     _jacobian_kernel(
@@ -346,6 +389,53 @@ def _callbacks():
         sys.modules[name] = module
         spec.loader.exec_module(module)
     return module.rhs_cb, module.jac_cb
+
+
+def pack_road(scenario, corners) -> tuple[np.ndarray, np.ndarray] | None:
+    """The road of ``scenario`` at ``corners`` as the callbacks evaluate it, or None when it is not
+    one they can: every input a wheel on a track (:class:`hisnet.input.scenarios.TrackWheel`)
+    driven at a constant speed, on an ISO 8608 profile (a periodic cubic spline on a uniform grid,
+    :class:`hisnet.input.roads._Periodic`); ramps, bumps, speed tables and measured profiles keep
+    the Python callbacks. The arithmetic is :meth:`TrackWheel.__call__`'s and ``_Periodic``'s, in
+    the same order, so the heights are the same to the last bit.
+
+    Layout: ints ``[n_entries, n_paths, (corner, path) per entry, n_intervals per path]``;
+    floats ``[(start_distance, x, v) per entry, (length, spacing, offset) per path, coefficients]``,
+    ``x`` the entry's corner offset, ``v`` its speed and ``offset`` where the path's coefficients
+    ``(c0, c1, c2, c3)`` start, interval by interval; a wheel is at ``(start_distance + v*t) + x``."""
+    from hisnet.input import roads
+    from hisnet.input.scenarios import TrackWheel
+
+    road = getattr(scenario, "road", None)
+    if not road:
+        return None
+    entries, paths, path_ids = [], [], {}
+    for k, c in enumerate(corners):
+        for pr in road.get(c, ()):
+            if type(pr) is not TrackWheel or pr.track.speed.constant is None:
+                return None
+            path = pr._path
+            if type(path) is not roads._Periodic:
+                return None
+            if id(path) not in path_ids:
+                path_ids[id(path)] = len(paths)
+                paths.append(path)
+            entries.append((k, path_ids[id(path)], pr.track.start_distance, pr.x, pr.track.speed.constant))
+    ints = [len(entries), len(paths)]
+    for k, p, *_ in entries:
+        ints += [k, p]
+    ints += [p.coef.shape[1] for p in paths]
+    floats = []
+    for *_, x_start, x, v in entries:
+        floats += [x_start, x, v]
+    head = len(floats) + 3 * len(paths)
+    offset = head
+    for p in paths:
+        floats += [p.length, p.spacing, float(offset)]
+        offset += 4 * p.coef.shape[1]
+    for p in paths:
+        floats += np.ascontiguousarray(p.coef.T).ravel().tolist()  # c0..c3 of each interval in turn
+    return np.asarray(ints, dtype=np.int64), np.asarray(floats, dtype=np.float64)
 
 
 def available() -> str | None:
@@ -414,11 +504,12 @@ class NativeCvodeStepper(SegmentOutputs):
     of :class:`hisnet.run.solve._CvodeStepper` (``step``, ``sample``, ``t``, ``y``, ``status``,
     ``steps``, ``nfev``, ``njev``, ``nlu``), with ``ordered`` an
     :class:`hisnet.assembly.compiled.OrderedRHS` (its ``perm`` is CVODE's order) and ``inputs``
-    the segment's loads, source flows and road (``(f_ext, q_src, road)``, road None: flat). When a
+    the segment's loads, source flows and road (``(f_ext, q_src, road)``, road None: flat, or
+    ``road`` the :func:`pack_road` of a track the callbacks evaluate themselves). When a
     step fails, ``bad`` (a dict, the solver's record of the earliest non-finite rate) gets that
     rate's time, state and rates, as scikit-sundae's Python callback would have written them."""
 
-    def __init__(self, ordered, inputs, t0, y0, t_bound, opts, atol, lower, upper, max_step, grid, bad=None):
+    def __init__(self, ordered, inputs, t0, y0, t_bound, opts, atol, lower, upper, max_step, grid, bad=None, road=None):
         lib = _sundials()
         rhs_cb, jac_cb = _callbacks()
         self._lib = lib
@@ -442,6 +533,8 @@ class NativeCvodeStepper(SegmentOutputs):
             cols=ordered.cols,
             jdata=np.empty(base.jac_pattern.nnz),
             bad=np.zeros(n + 2),
+            road_i=np.zeros(1, dtype=np.int64) if road is None else road[0],
+            road_f=np.zeros(1) if road is None else road[1],
         )
         self._bad = keep["bad"]
         self._bad_record = bad
@@ -478,10 +571,13 @@ class NativeCvodeStepper(SegmentOutputs):
             (U_COLS, "cols"),
             (U_JDATA, "jdata"),
             (U_BAD, "bad"),
+            (U_ROAD_I, "road_i"),
+            (U_ROAD_F, "road_f"),
         ):
             u[slot] = _address(keep[key])
         u[U_N_FEXT], u[U_N_QSRC], u[U_N_ROAD] = len(keep["f_ext"]), len(keep["q_src"]), len(keep["zr"])
         u[U_N_FP], u[U_N_IP] = len(base._fp), len(base._ip)
+        u[U_N_ROAD_I], u[U_N_ROAD_F] = (0, 0) if road is None else (len(road[0]), len(road[1]))
         u[U_BAND], u[U_LDIM], u[U_SMU] = (
             band,
             lib.SUNBandMatrix_LDim(self._A),

@@ -288,8 +288,6 @@ class _Inputs:
         self.steady_flows = not any(n in scenario.flows for n in self.names)
         self.q_src = scenario.source_flows(tm, self.names, tm) if self.steady_flows else None
         self.flat = not scenario.road
-        #: nothing changes inside the segment: CVODE may call the kernel from C (hisnet.run.native)
-        self.constant = self.steady_loads and self.steady_flows and self.flat
 
     def loads(self, t):
         return self.f_ext if self.steady_loads else self.scenario.load_input(t, self.n_dof, self.tm)
@@ -840,10 +838,13 @@ def _cvode_stepper(system, kernel, inp, fun, bad, ta, y, tb, opts, atol, pattern
         return _CvodeStepper(rhs_into, None, ta, y, tb, opts, atol, cv_pattern, linear, perm, max_step, grid, bad)
 
     ordered = kernel.ordered(perm)
-    if linear == "band" and opts.callbacks == "auto" and inp.constant and native.available() is None:
-        lower, upper = half_bandwidths(cv_pattern, np.arange(n))
-        inputs = (inp.f_ext, inp.q_src, None)
-        return native.NativeCvodeStepper(ordered, inputs, ta, y, tb, opts, atol, lower, upper, max_step, grid, bad)
+    if linear == "band" and opts.callbacks == "auto" and inp.steady_loads and inp.steady_flows:
+        road = None if inp.flat else native.pack_road(inp.scenario, inp.corners)
+        if (inp.flat or road is not None) and native.available() is None:
+            lower, upper = half_bandwidths(cv_pattern, np.arange(n))
+            inputs = (inp.f_ext, inp.q_src, None)
+            args = (ordered, inputs, ta, y, tb, opts, atol, lower, upper, max_step, grid, bad, road)
+            return native.NativeCvodeStepper(*args)
 
     def rhs_into(tt, ycv, out):
         if not ordered.rhs_into(tt, ycv, out, inp.loads(tt), inp.flows(tt), inp.road(tt)):

@@ -23,6 +23,11 @@ def half(halfcar_path):
     return hisnet.assemble(hisnet.load(halfcar_path))
 
 
+@pytest.fixture(scope="module")
+def full(halfcar_path):
+    return hisnet.assemble(hisnet.load(halfcar_path.with_name("fullcar.yaml")))
+
+
 def test_the_libraries_are_found_and_their_layout_is_the_expected_one():
     # a machine where this fails runs every scenario through scikit-sundae: slower, not wrong
     assert native.available() is None
@@ -102,3 +107,25 @@ def test_an_interrupt_during_a_direct_run_keeps_what_was_computed(half, monkeypa
         timer[0].cancel()
     assert r.solver["status"] == "interrupted"
     assert 0.0 < r.time[-1] < 30.0 and np.all(np.isfinite(r["body.roll"]))
+
+
+def test_a_random_road_evaluated_in_c_gives_the_python_road_to_the_last_bit(full):
+    """The class C road at 20 m/s (circuits/fullcar.yaml): the callbacks read the ISO 8608 profile
+    themselves (native.pack_road), each wheel at its own distance; the run is the Python path's."""
+    sc = full.circuit.scenario("road_class_c_20ms")
+    sc.end_time = 0.08
+    road = native.pack_road(sc, full.mech.corner_names)
+    assert road is not None and road[0][0] == 4  # one track entry per corner
+    runs = {cb: integrate_scenario(full, sc, SolverOptions(callbacks=cb)) for cb in ("python", "auto")}
+    (_, y_py, st_py), (_, y_c, st_c) = runs["python"], runs["auto"]
+    assert st_py.success and st_c.success and st_c.nfev == st_py.nfev
+    np.testing.assert_array_equal(y_c, y_py)
+    wheels = [full.layout.index(f"wheel.{c}.z") for c in full.mech.corner_names]
+    assert np.ptp(y_c[:, wheels], axis=0).min() > 1e-4  # the wheels did follow a rough road
+
+
+def test_roads_the_callbacks_cannot_read_keep_python(full):
+    corners = full.mech.corner_names
+    assert native.pack_road(full.circuit.scenario("hump_profile_8ms"), corners) is None  # a measured profile
+    assert native.pack_road(full.circuit.scenario("warp"), corners) is None  # raised-cosine ramps
+    assert native.pack_road(full.circuit.scenario("roll_100kNm"), corners) is None  # no road at all
