@@ -617,7 +617,7 @@ class System:
         rows, when the caller has them)."""
         Y = np.atleast_2d(np.asarray(Y, dtype=float))
         m = self.node_mass(Y)
-        held = np.stack([np.bincount(self.fluid_circuit, r, minlength=len(self.cap_circuit)) for r in m])
+        held = m @ (self.fluid_circuit[:, None] == np.arange(len(self.cap_circuit))[None, :])  # per circuit
         total = held + self.boundary_mass(Y)
         m0 = np.bincount(self.fluid_circuit, self.m_static, minlength=len(self.cap_circuit))
         circ = np.max(np.abs(total - total[0]), axis=0) / m0 if len(Y) else np.zeros(len(m0))

@@ -12,8 +12,8 @@ of tens of microseconds for the whole run (half car, 3 s: 85,300 steps with scip
 order 5 77,900 steps, at order 2 9,100). BDF2 is A-stable and L-stable, so it steps over those
 modes once they have decayed. CVODE's steps are cheap (compiled, a Newton matrix kept over many
 steps); the states are handed to it in an order that makes the Jacobian a narrow band
-(:func:`band_order`), so its band LU works on half-bandwidths of 14 (half car), 48 (full car) and
-78 (three axles) instead of the full matrix. With
+(:func:`band_order`), so its band LU works on half-bandwidths of 15/17 (half car), 34/37 (full car)
+and 52/52 (three axles) instead of the full matrix. With
 the compiled right-hand side (:mod:`hisnet.assembly.compiled`, numba) the Jacobian is a grouped finite
 difference inside one compiled call; where a segment's inputs are constant, CVODE calls both from C
 (:mod:`hisnet.run.native`), with no Python in a step. Radau IIA (order 5, A- and L-stable) stays available and
@@ -67,6 +67,8 @@ ENERGY_TOL = 0.05
 ENERGY_SAMPLES = 400
 #: seeded shuffles tried by :func:`band_order` (a few milliseconds, once per system)
 BAND_TRIES = 200
+#: the largest system whose spectral order :func:`band_order` finds with a dense eigensolver
+SPECTRAL_DENSE_MAX = 800
 #: non-finite right-hand sides CVODE may meet, retrying smaller steps, before the run fails
 NON_FINITE_TRIES = 20
 LINEAR_SOLVERS = ("auto", "band", "dense")
@@ -443,23 +445,59 @@ def half_bandwidths(pattern, perm) -> tuple[int, int]:
     return int(max(0, (r - c).max(initial=0))), int(max(0, (c - r).max(initial=0)))
 
 
+def _spectral_orders(sym) -> list[np.ndarray]:
+    """The states sorted by the Fiedler vector of the pattern's graph (the Laplacian's eigenvector
+    of its second smallest eigenvalue), both ways: the classic spectral envelope-reducing order
+    (Barnard, Pothen and Simon, "A spectral algorithm for envelope reduction of sparse matrices",
+    Numer. Linear Algebra Appl. 2, 1995). None for a graph of more than one component."""
+    from scipy.sparse import csgraph
+
+    n = sym.shape[0]
+    adj = (sym != 0).astype(float).tocsr()
+    adj.setdiag(0.0)
+    adj.eliminate_zeros()
+    if n < 3 or csgraph.connected_components(adj, directed=False)[0] != 1:
+        return []
+    lap = csgraph.laplacian(adj)
+    try:
+        if n <= SPECTRAL_DENSE_MAX:
+            _, vecs = np.linalg.eigh(lap.toarray())
+            fiedler = vecs[:, 1]
+        else:
+            from scipy.sparse.linalg import eigsh
+
+            # shift-invert about a point just below 0: the two smallest eigenvalues, 0 and the Fiedler value
+            v0 = np.random.default_rng(0).random(n)  # seeded: the same order every time
+            vals, vecs = eigsh(lap.tocsc(), k=2, sigma=-1e-3, which="LM", v0=v0)
+            fiedler = vecs[:, int(np.argsort(vals)[1])]
+    except (np.linalg.LinAlgError, RuntimeError, ValueError):
+        return []
+    order = np.argsort(fiedler, kind="stable")
+    return [order, order[::-1].copy()]
+
+
 def band_order(pattern, tries: int = BAND_TRIES) -> np.ndarray:
     """The states in an order that turns the Jacobian's ``pattern`` into a narrow band:
     ``pattern[perm][:, perm]`` has the fewest band LU operations (``l*(l+u)`` for lower and upper
-    half-bandwidths ``l``, ``u``) among reverse Cuthill-McKee orders of the pattern's graph started
-    from the given order and from ``tries`` seeded shuffles of it (RCM's result depends on the
-    order it meets ties in). Half car: half-bandwidths 12 and 14 of 152 states (24 from the given
-    order alone); full car 48 of 346."""
+    half-bandwidths ``l``, ``u``) among the spectral orders (:func:`_spectral_orders`) and the
+    reverse Cuthill-McKee orders of the pattern's graph started from the given order and from
+    ``tries`` seeded shuffles of it (RCM's result depends on the order it meets ties in). The
+    spectral order wins on the shipped cars: half-bandwidths 15/17 of 152 states on the half car
+    (RCM 15/19), 34/37 of 346 on the full car (52/64) and 52/52 of 538 on the three-axle car
+    (94/109): a hub (the body) joined to long chains (the lines) is what RCM's level sets widen on
+    (``tests/unit/test_cvode.py``)."""
     from scipy.sparse.csgraph import reverse_cuthill_mckee
 
     n = pattern.shape[0]
     sym = (pattern + pattern.T).tocsr()
     rng = np.random.default_rng(0)
-    best, best_cost = None, None
+    candidates = _spectral_orders(sym)
     for k in range(tries + 1):
         start = np.arange(n) if k == 0 else rng.permutation(n)
         shuffled = sym[start][:, start]
-        perm = start[np.asarray(reverse_cuthill_mckee(shuffled, symmetric_mode=True), dtype=int)]
+        candidates.append(start[np.asarray(reverse_cuthill_mckee(shuffled, symmetric_mode=True), dtype=int)])
+    best, best_cost = None, None
+    for perm in candidates:
         lower, upper = half_bandwidths(pattern, perm)
         cost = lower * (lower + upper)
         if best_cost is None or cost < best_cost:
@@ -712,7 +750,12 @@ def _advance(solver, system, stats, Y, grid, pos, bad, failure, progress, check)
             t = pos["t"] = solver.t
             y_end = solver.y
             filled = pos["filled"]
-            if filled < len(grid) and grid[filled] <= t:  # output samples passed by this step
+            if filled < len(grid) and grid[filled] == t and (filled + 1 == len(grid) or grid[filled + 1] > t):
+                Y[filled] = solver.y  # the usual CVODE step: to the next output time, exactly
+                pos["filled"] = filled + 1
+                if check is not None:
+                    check.sample(grid, Y, filled + 1)
+            elif filled < len(grid) and grid[filled] <= t:  # output samples passed by this step
                 hi = int(np.searchsorted(grid, t, side="right"))
                 ts = grid[filled:hi]
                 if isinstance(solver, _CVODE_STEPPERS):

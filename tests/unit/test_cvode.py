@@ -33,10 +33,26 @@ def test_band_order_is_a_permutation_narrower_than_plain_rcm(half):
     sym = (pattern + pattern.T).tocsr()
     plain = half_bandwidths(pattern, np.asarray(reverse_cuthill_mckee(sym, symmetric_mode=True)))
     assert lower * (lower + upper) <= plain[0] * (plain[0] + plain[1])
-    # a narrow band: 15 and 19 of 152 (12 and 14 with pressure states; with mass states every flow out of
+    # a narrow band: 15 and 17 of 152 (12 and 14 with pressure states; with mass states every flow out of
     # a chamber also sees the displacements that set the chamber's volume)
     assert max(lower, upper) <= 20 < half.n_states // 7
     np.testing.assert_array_equal(band_order(pattern), perm)  # seeded: the same order every time
+
+
+@pytest.mark.parametrize("name", ["fullcar", "triaxle"])
+def test_the_spectral_order_narrows_the_band_of_a_body_joined_to_long_lines(halfcar_path, name, monkeypatch):
+    """A hub (the body's velocities, which every chamber sees) joined to long chains (the lines):
+    RCM's level sets hold a segment of every line at once, the Fiedler vector lays the chains end
+    to end. Band LU costs ``l*(l+u)`` a column: at least 40 % less than the best of RCM's tries."""
+    from hisnet.run import solve
+
+    system = hisnet.assemble(hisnet.load(halfcar_path.with_name(f"{name}.yaml")))
+    pattern = system.jac_sparsity().tocsc()
+    lower, upper = half_bandwidths(pattern, band_order(pattern))
+    monkeypatch.setattr(solve, "_spectral_orders", lambda sym: [])
+    rcm_lower, rcm_upper = half_bandwidths(pattern, band_order(pattern))
+    assert lower * (lower + upper) < 0.6 * rcm_lower * (rcm_lower + rcm_upper)
+    assert max(lower, upper) < system.n_states // 6
 
 
 def peaks(system, t, Y):
