@@ -72,10 +72,11 @@ def rate_typical(k, m):
 
     Why: a velocity error e moves a free spool by at most ``e/omega_n`` (its amplitude undamped,
     less with damping), so ``LIFT_TYPICAL*omega_n`` would put the lift's own tolerance on the rate.
-    Half of that keeps the full car's peak chamber pressures on ``roll_100kNm`` within 0.8 % of a
-    tight run (the whole of it: 1.6 %) in 14,379 steps, where the former fixed 0.1 m/s, 1/20 of
-    ``LIFT_TYPICAL*omega_n`` on the paper's spools (20 kN/m, 5 g: 2,000 rad/s), took 19,968 and
-    set the step on a rough road."""
+    Half of that keeps the full car's peak chamber pressures on ``roll_100kNm`` within 0.8 to 1.3 %
+    of a tight run (the figure moves with the round-off of the states' order; the whole of it: 1.6 %)
+    in some 14,400 steps, where the former fixed 0.1 m/s, 1/20 of ``LIFT_TYPICAL*omega_n`` on the
+    paper's spools (20 kN/m, 5 g: 2,000 rad/s), took 19,968 and set the step on a rough road
+    (``tools/bench.py``, docs/benchmarks.md)."""
     return LIFT_TYPICAL * np.sqrt(np.asarray(k, dtype=float) / np.asarray(m, dtype=float)) / 2.0
 
 
