@@ -204,24 +204,22 @@ from {kernel} import _jacobian_kernel, _rhs_ordered
 {slots}
 
 
-@intrinsic
-def _f64p(typingctx, addr):
-    sig = types.CPointer(types.float64)(types.int64)
+def _pointer_to(dtype):
+    """An intrinsic reading an int64 address as a pointer to ``dtype`` (for carray)."""
+    pointer = types.CPointer(dtype)
 
-    def codegen(context, builder, signature, args):
-        return builder.inttoptr(args[0], context.get_value_type(types.CPointer(types.float64)))
+    @intrinsic
+    def cast(typingctx, addr):
+        def codegen(context, builder, signature, args):
+            return builder.inttoptr(args[0], context.get_value_type(pointer))
 
-    return sig, codegen
+        return pointer(types.int64), codegen
+
+    return cast
 
 
-@intrinsic
-def _i64p(typingctx, addr):
-    sig = types.CPointer(types.int64)(types.int64)
-
-    def codegen(context, builder, signature, args):
-        return builder.inttoptr(args[0], context.get_value_type(types.CPointer(types.int64)))
-
-    return sig, codegen
+_f64p = _pointer_to(types.float64)
+_i64p = _pointer_to(types.int64)
 
 
 @intrinsic
