@@ -745,7 +745,7 @@ def write_report(res, rows, eff, bnds, clms, static, path: Path, command: str, w
         f"    {command}",
         "",
         f"({wall:.0f} s of wall time when this page was written, with numba's compiled kernel already in its cache;",
-        "the first run on a machine compiles it first, 10 to 15 s, and a machine busy with other work takes longer.)",
+        "the first run on a machine compiles it first, 15 to 20 s, and a machine busy with other work takes longer.)",
         "The paper's figures are those of `tools/paper_figures.yaml`,",
         "transcribed from *Transient Characteristics of a Hydraulically Interconnected Suspension System*; hisnet's",
         "come from the shipped `circuits/halfcar.yaml` and `circuits/fullcar.yaml`. Times are compared as times after",

@@ -244,18 +244,21 @@ def handling_system(system):
 
 def _warm_up_logged(system, kernel) -> None:
     """:func:`_warm_up`, saying so through the ``hisnet`` logger when numba has to compile the
-    kernel (once per machine and hisnet version: some 10-15 s) rather than load it from its cache."""
+    kernel (once per machine and hisnet version: some 15-20 s, with CVODE's C callbacks of
+    :mod:`hisnet.run.native`, compiled here too) rather than load it from its cache."""
     from hisnet.assembly import compiled, jitcache
 
     cached = compiled.kernel_is_cached()
     if not cached:
         log.info(
-            "compiling the right-hand side with numba: once per machine and hisnet version, some 10-15 s "
+            "compiling the right-hand side with numba: once per machine and hisnet version, some 15-20 s "
             "(cached in %s)",
             jitcache.configure(),
         )
     start = _time.perf_counter()
     _warm_up(system, kernel)
+    if not cached and native.available() is None:
+        native._callbacks()  # compiled now, inside the time the note announces
     if not cached:
         log.info("compiled in %.1f s; later runs load it from the cache", _time.perf_counter() - start)
 
