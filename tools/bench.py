@@ -121,6 +121,29 @@ def figures(system, t, Y) -> dict[str, float]:
     return out
 
 
+def records(system, t, Y) -> dict[str, np.ndarray]:
+    """The whole records :func:`record_errors` compares: the roll and each top chamber's pressure
+    change from its start, on the output grid ``t``."""
+    out = {"t": np.asarray(t), "roll": Y[:, system.index("body.roll")]}
+    P = system.pressures(Y)
+    for k, node in enumerate(system.node_names[: system.n_p]):
+        if node.endswith("_top"):
+            out[node] = P[:, k] - P[0, k]
+    return out
+
+
+def record_errors(rec: dict, ref: dict) -> dict[str, float] | None:
+    """The largest difference over the whole record from the reference's, over the reference's
+    largest value: the roll, and the worst top chamber's pressure change (None: other grids)."""
+    if rec is None or ref is None or len(rec["t"]) != len(ref["t"]) or not np.allclose(rec["t"], ref["t"]):
+        return None
+
+    def err(k):
+        return float(np.max(np.abs(rec[k] - ref[k])) / np.max(np.abs(ref[k])))
+
+    return {"roll": err("roll"), "pressure": max(err(k) for k in ref if k not in ("t", "roll"))}
+
+
 class counting:
     """Count every call of the right-hand side, the finite-difference Jacobian's included (scipy's
     ``nfev`` leaves those out): calls of ``system.rhs`` (numpy) and of the compiled kernel's
@@ -171,6 +194,7 @@ def run_hisnet(system, scenario, options):
         "backend": st.backend,
         "figures": figures(system, t, Y),
         "t_roll": float(t[int(np.argmax(roll))]),
+        "records": records(system, t, Y),
     }
 
 
@@ -294,8 +318,10 @@ def bench_case(name, circuit_path, scenario_name, args):
         row["repeats"] = repeats
         row["heap_mib"] = peak_heap(system, scenario, opts)
         row["errors"] = errors(row["figures"], ref["figures"])
+        row["record_errors"] = record_errors(row.pop("records"), ref["records"])
         rows.append(row)
         print(f"   {label}: {row['wall']:.3f} s, {row['steps']} steps, {row['calls']} rhs", flush=True)
+    ref.pop("records")  # compared; not for the json
     if not args.quick and not args.no_baseline and not args.defaults_only and not overrides:
         base = run_baseline(system, scenario, args.baseline_limit)
         base["label"] = "baseline: solve_ivp BDF, dense FD Jacobian"
@@ -329,6 +355,7 @@ def timed(circuit_path: str, scenario_name: str, overrides: dict, end_time: floa
         scenario.end_time = end_time
     runs = [run_hisnet(system, scenario, SolverOptions()) for _ in range(max(1, repeats))]
     row = dict(runs[0])
+    row.pop("records")
     row["walls"] = [r["wall"] for r in runs]
     row["wall"] = statistics.median(row["walls"])
     row["states"] = system.n_states
@@ -711,8 +738,8 @@ def write_markdown(results, scaling, path: Path, command: str, reference_rtol: f
             f"{res['reference']['steps']} steps, {res['reference']['wall']:.1f} s.",
             "",
             "| variant | runs | wall (s) | vs baseline | steps | rhs calls (all) | solver nfev | Jacobians | LU | "
-            "heap (MiB) | max error: roll / wheel / pressures |",
-            "|---|---|---|---|---|---|---|---|---|---|---|",
+            "heap (MiB) | max error: roll / wheel / pressures | whole record: roll / pressures |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|",
         ]
         base = next((r for r in res["rows"] if r["label"].startswith("baseline")), None)
         for r in res["rows"]:
@@ -734,12 +761,14 @@ def write_markdown(results, scaling, path: Path, command: str, reference_rtol: f
                 e = f"{abs(err['roll']) * 100:.3f} % / {abs(err['wheel']) * 100:.3f} % / {pres * 100:.3f} %"
             else:
                 e = "-"
+            rec = r.get("record_errors")
+            whole = f"{rec['roll']:.1e} / {rec['pressure']:.1e}" if rec else "-"
             heap = f"{r['heap_mib']:.1f}" if "heap_mib" in r else "-"
             lines.append(
                 f"| {r['label']} | {r.get('repeats', 1)} | {r['wall']:.3f} | {ratio} | "
                 f"{r.get('steps', '-') or '-'} | {r.get('calls', '-')} | {r['nfev']} | {r['njev']} | "
                 f"{'-' if r['nlu'] is None else r['nlu']} | "
-                f"{heap} | {e} |"
+                f"{heap} | {e} | {whole} |"
             )
         lines.append("")
     if scaling:

@@ -131,12 +131,13 @@ def test_the_cycle_bound_keeps_bdf2_phase_lag_out_of_the_ring_down(half):
     (omega*h)^2/3, builds up over the ring-down; 80 steps per wheel-hop period (the default) hold
     it. Measured against a tight run (CVODE at rtol 1e-8 and 200 steps per period, which agreed
     with scipy's Radau at rtol 1e-6 to 3e-5 in the fitted roll stiffness): after 1 s, where the
-    roll has decayed to 0.22 % of its peak, the bounded run's error is 0.77 % of that tail's
-    amplitude (0.23 % at rtol 0.98e-4) and the unbounded run's 1.6 % (2.2 %); over the whole
-    record the bounded run is within 3.6e-5 of the peak.
+    roll has decayed to 0.22 % of its peak, the bounded run's error is 0.071 % of that tail's
+    amplitude and the unbounded run's 0.94 %, 13 times more; over the whole record the bounded run
+    is within 3.9e-5 of the peak. (With the spools' rates held to 0.1 m/s, before rate_typical:
+    0.77 % and 1.6 %.)
 
     Why not the stiffness fitted to that tail: it moves by 3 % (71,682 against 73,903 N*m/rad) for
-    the default's record error of 3.6e-5 of the peak, most of it a static offset of 5e-8 rad, while
+    a record error of 3.6e-5 of the peak, most of it a static offset of 5e-8 rad, while
     neighbouring settings (rtol 0.95e-4 to 1.02e-4, 78 to 82 steps per period) fit within 0.5 %:
     the fit of so small a tail is too sensitive to judge an integrator by."""
     from hisnet.run.solve import cycle_step
@@ -157,7 +158,7 @@ def test_the_cycle_bound_keeps_bdf2_phase_lag_out_of_the_ring_down(half):
     record, bounded = errors(SolverOptions())
     _, free = errors(SolverOptions(steps_per_cycle=0))
     assert record < 1e-4
-    assert bounded < 1.2e-2 < free, (bounded, free)
+    assert bounded < 2e-3 and free > 5 * bounded, (bounded, free)
 
 
 def test_a_step_that_loses_fluid_mass_is_redone_and_the_mass_holds(halfcar_path):

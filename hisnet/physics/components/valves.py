@@ -68,16 +68,18 @@ LIFT_TYPICAL = 1e-3
 
 def rate_typical(k, m):
     """The typical size of each spool's lift rate (m/s) for its spring stiffness ``k`` and mass ``m``:
-    ``LIFT_TYPICAL*omega_n/2``, ``omega_n = sqrt(k/m)``.
+    ``LIFT_TYPICAL*omega_n/10``, ``omega_n = sqrt(k/m)``: 0.2 m/s on the paper's spools (20 kN/m,
+    5 g: 2,000 rad/s), where a fixed 0.1 m/s stood before.
 
     Why: a velocity error e moves a free spool by at most ``e/omega_n`` (its amplitude undamped,
-    less with damping), so ``LIFT_TYPICAL*omega_n`` would put the lift's own tolerance on the rate.
-    Half of that keeps the full car's peak chamber pressures on ``roll_100kNm`` within 0.8 to 1.3 %
-    of a tight run (the figure moves with the round-off of the states' order; the whole of it: 1.6 %)
-    in some 14,400 steps, where the former fixed 0.1 m/s, 1/20 of ``LIFT_TYPICAL*omega_n`` on the
-    paper's spools (20 kN/m, 5 g: 2,000 rad/s), took 19,968 and set the step on a rough road
-    (``tools/bench.py``, docs/benchmarks.md)."""
-    return LIFT_TYPICAL * np.sqrt(np.asarray(k, dtype=float) / np.asarray(m, dtype=float)) / 2.0
+    less with damping), so ``LIFT_TYPICAL*omega_n`` would put the lift's own tolerance on the rate;
+    but the rate's error also shifts when a spool seats and when a cavity closes, and a whole
+    record shows it. Full car ``roll_100kNm`` against CVODE at rtol 1e-8 (200 steps per period),
+    largest error over the record of the roll, the pitch and the worst chamber pressure, each over
+    its peak: a tenth, 18,622 steps, 6.7e-5, 2.2e-3 and 1.0e-2; a twentieth (the former 0.1 m/s),
+    21,010 steps, 2.8e-5, 2.3e-3 and 5.7e-3; a half, 14,519 steps, 9.2e-4, 3.0e-2 and 0.11 (its
+    first peaks were as good: the departure comes later in the record)."""
+    return LIFT_TYPICAL * np.sqrt(np.asarray(k, dtype=float) / np.asarray(m, dtype=float)) / 10.0
 
 
 @law
