@@ -425,8 +425,8 @@ def cycle_step(system, steps_per_cycle: float) -> float:
     within 1.2 % of that tail's amplitude of a tight run's, where without the bound it departs by
     1.6 to 2.2 % (``tests/unit/test_cvode.py``). The shipped cars' hydraulics damp their modes
     more: at 40 steps their roll records were already within 3e-5 (half car) and 2.9e-4 (full car)
-    of a tight run; from 20 to 80 steps per period the full car's steps rise by 12 %, near
-    monotonically (``python tools/bench.py --steps-per-cycle``, docs/benchmarks.md)."""
+    of a tight run; from 20 to 80 steps per period the full car's steps rise by 8 %, steadily
+    (``python tools/bench.py --steps-per-cycle``, docs/benchmarks.md)."""
     if not steps_per_cycle:
         return float("inf")
     f = getattr(system, "_fastest_mode", None)
