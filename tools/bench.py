@@ -109,26 +109,29 @@ SCALING_HEADING = "## Scaling: segments per pipe and circuit size (`--scaling`)"
 PIPE_MODELS_HEADING = "## Pipe models on the paper's transients (`--pipe-models`)"
 
 
-def figures(system, t, Y) -> dict[str, float]:
-    """First-peak figures: peak roll, largest wheel displacement, peak top-chamber pressures."""
+def top_pressures(system, Y) -> dict[str, np.ndarray]:
+    """Each top chamber's pressure record (Pa; it follows from the mass states), recovered once."""
+    P = system.pressures(Y)
+    return {node: P[:, k] for k, node in enumerate(system.node_names[: system.n_p]) if node.endswith("_top")}
+
+
+def figures(system, t, Y, tops=None) -> dict[str, float]:
+    """First-peak figures: peak roll, largest wheel displacement, peak top-chamber pressures
+    (``tops``: :func:`top_pressures` of ``Y``, when the caller has them)."""
     roll = Y[:, system.index("body.roll")]
     out = {"roll": float(np.max(roll))}
     wheels = [system.index(n) for n in system.layout.names if n.startswith("wheel.") and n.endswith(".z")]
     out["wheel"] = float(np.max(np.abs(Y[:, wheels])))
-    for k, node in enumerate(system.node_names[: system.n_p]):  # pressures follow from the mass states
-        if node.endswith("_top"):
-            out[node] = float(np.max(system.pressures(Y)[:, k]))
+    for node, p in (top_pressures(system, Y) if tops is None else tops).items():
+        out[node] = float(np.max(p))
     return out
 
 
-def records(system, t, Y) -> dict[str, np.ndarray]:
+def records(system, t, Y, tops) -> dict[str, np.ndarray]:
     """The whole records :func:`record_errors` compares: the roll and each top chamber's pressure
-    change from its start, on the output grid ``t``."""
+    change from its start (``tops``: :func:`top_pressures`), on the output grid ``t``."""
     out = {"t": np.asarray(t), "roll": Y[:, system.index("body.roll")]}
-    P = system.pressures(Y)
-    for k, node in enumerate(system.node_names[: system.n_p]):
-        if node.endswith("_top"):
-            out[node] = P[:, k] - P[0, k]
+    out.update({node: p - p[0] for node, p in tops.items()})
     return out
 
 
@@ -183,6 +186,7 @@ def run_hisnet(system, scenario, options):
     if not st.success:
         raise RuntimeError(st.message)
     roll = Y[:, system.index("body.roll")]
+    tops = top_pressures(system, Y)
     direct = st.method == "CVODE" and st.backend == "numba"
     return {
         "wall": st.wall_s,
@@ -192,9 +196,9 @@ def run_hisnet(system, scenario, options):
         "nlu": st.nlu if st.method != "CVODE" else None,
         "steps": st.steps,
         "backend": st.backend,
-        "figures": figures(system, t, Y),
+        "figures": figures(system, t, Y, tops),
         "t_roll": float(t[int(np.argmax(roll))]),
-        "records": records(system, t, Y),
+        "records": records(system, t, Y, tops),
     }
 
 

@@ -261,14 +261,14 @@ def _road(u, t):
         zrd[k] = 0.0
     n_entries = ri[0]
     for e in range(n_entries):
-        k = ri[2 + 2 * e]
-        p = ri[3 + 2 * e]
-        n_int = ri[2 + 2 * n_entries + p]
+        k = ri[1 + 2 * e]
+        p = ri[2 + 2 * e]
+        n_int = ri[1 + 2 * n_entries + 2 * p]
+        base = ri[2 + 2 * n_entries + 2 * p]
         v = rf[3 * e + 2]
         x = rf[3 * e] + v * t + rf[3 * e + 1]
-        length = rf[3 * n_entries + 3 * p]
-        spacing = rf[3 * n_entries + 3 * p + 1]
-        base = int(rf[3 * n_entries + 3 * p + 2])
+        length = rf[3 * n_entries + 2 * p]
+        spacing = rf[3 * n_entries + 2 * p + 1]
         xm = x % length
         i = min(int(xm / spacing), n_int - 1)
         uu = xm - i * spacing
@@ -397,10 +397,11 @@ def pack_road(scenario, corners) -> tuple[np.ndarray, np.ndarray] | None:
     the Python callbacks. The arithmetic is :meth:`TrackWheel.__call__`'s and ``_Periodic``'s, in
     the same order, so the heights are the same to the last bit.
 
-    Layout: ints ``[n_entries, n_paths, (corner, path) per entry, n_intervals per path]``;
-    floats ``[(start_distance, x, v) per entry, (length, spacing, offset) per path, coefficients]``,
-    ``x`` the entry's corner offset, ``v`` its speed and ``offset`` where the path's coefficients
-    ``(c0, c1, c2, c3)`` start, interval by interval; a wheel is at ``(start_distance + v*t) + x``."""
+    Layout: ints ``[n_entries, (corner, path) per entry, (n_intervals, offset) per path]``;
+    floats ``[(start_distance, x, v) per entry, (length, spacing) per path, coefficients]``, ``x``
+    the entry's corner offset, ``v`` its speed and ``offset`` where in the floats the path's
+    coefficients ``(c0, c1, c2, c3)`` start, interval by interval; a wheel is at
+    ``(start_distance + v*t) + x``."""
     from hisnet.input import roads
     from hisnet.input.scenarios import TrackWheel
 
@@ -415,25 +416,16 @@ def pack_road(scenario, corners) -> tuple[np.ndarray, np.ndarray] | None:
             path = pr._path
             if type(path) is not roads._Periodic:
                 return None
-            if id(path) not in path_ids:
-                path_ids[id(path)] = len(paths)
+            p = path_ids.setdefault(id(path), len(paths))
+            if p == len(paths):
                 paths.append(path)
-            entries.append((k, path_ids[id(path)], pr.track.start_distance, pr.x, pr.track.speed.constant))
-    ints = [len(entries), len(paths)]
-    for k, p, *_ in entries:
-        ints += [k, p]
-    ints += [p.coef.shape[1] for p in paths]
-    floats = []
-    for *_, x_start, x, v in entries:
-        floats += [x_start, x, v]
-    head = len(floats) + 3 * len(paths)
-    offset = head
-    for p in paths:
-        floats += [p.length, p.spacing, float(offset)]
-        offset += 4 * p.coef.shape[1]
-    for p in paths:
-        floats += np.ascontiguousarray(p.coef.T).ravel().tolist()  # c0..c3 of each interval in turn
-    return np.asarray(ints, dtype=np.int64), np.asarray(floats, dtype=np.float64)
+            entries.append(((k, p), (pr.track.start_distance, pr.x, pr.track.speed.constant)))
+    coefs = [np.ascontiguousarray(p.coef.T).ravel() for p in paths]  # c0..c3 of each interval in turn
+    offsets = 3 * len(entries) + 2 * len(paths) + np.cumsum([0] + [len(c) for c in coefs[:-1]])
+    ints = [len(entries)] + [i for ids, _ in entries for i in ids]
+    ints += [i for p, off in zip(paths, offsets) for i in (p.coef.shape[1], int(off))]
+    head = [x for _, xs in entries for x in xs] + [x for p in paths for x in (p.length, p.spacing)]
+    return np.asarray(ints, dtype=np.int64), np.concatenate([np.asarray(head, dtype=np.float64)] + coefs)
 
 
 def available() -> str | None:
@@ -469,7 +461,6 @@ class SegmentOutputs:
         self._targets = [float(tk) for tk in inside] + [float(t_bound)]
         self._next = 0
         self.status = "running"
-        self.nfev = self.njev = self.nlu = 0
 
     def _reached(self, t, y, target) -> None:
         """A ``step()`` to ``target`` returned at time ``t`` with the state ``y`` (system order)."""
@@ -536,7 +527,7 @@ class NativeCvodeStepper(SegmentOutputs):
         )
         self._bad = keep["bad"]
         self._bad_record = bad
-        self._base, self._inputs = base, (f_ext, q_src, zr, zrd)
+        self._base = base
         self.n_groups = base.n_groups
         self._ctx = ctypes.c_void_p()
         self._mem = ctypes.c_void_p()
@@ -604,8 +595,6 @@ class NativeCvodeStepper(SegmentOutputs):
                 raise RuntimeError(f"{name} failed: {self._flag_name(flag)}")
         self._tret = ctypes.c_double()
         self._start(t0, y0, t_bound, grid)
-        self.nfev_outside = 0
-        self._steps = 0
         self._out_view = np.ctypeslib.as_array(lib.N_VGetArrayPointer(self._out), shape=(n,))
 
     def _vector(self, values: np.ndarray):
@@ -625,36 +614,40 @@ class NativeCvodeStepper(SegmentOutputs):
         get(self._mem, ctypes.byref(c))
         return int(c.value)
 
-    def update_counts(self) -> None:
-        """Read CVODE's counters into ``steps``, ``nfev``, ``njev``, ``nlu`` (done when the segment
-        ends or fails, and by the solver before it reads them after an interruption)."""
-        lib = self._lib
-        self._steps = self._counter(lib.CVodeGetNumSteps)
-        self.nfev = self._counter(lib.CVodeGetNumRhsEvals)
-        self.njev = self._counter(lib.CVodeGetNumJacEvals)
-        self.nlu = self._counter(lib.CVodeGetNumLinSolvSetups)
-        self.nfev_outside = self.njev * self.n_groups
-
+    # CVODE's own counters, read when asked (the solver reads them once a segment ends)
     @property
     def steps(self) -> int:
-        return self._steps
+        return self._counter(self._lib.CVodeGetNumSteps)
+
+    @property
+    def nfev(self) -> int:
+        return self._counter(self._lib.CVodeGetNumRhsEvals)
+
+    @property
+    def njev(self) -> int:
+        return self._counter(self._lib.CVodeGetNumJacEvals)
+
+    @property
+    def nlu(self) -> int:
+        return self._counter(self._lib.CVodeGetNumLinSolvSetups)
+
+    @property
+    def nfev_outside(self) -> int:
+        """Right-hand sides of the Jacobian's differences, which CVODE does not count."""
+        return self.njev * self.n_groups
 
     def step(self):
         target = self._targets[self._next]
         flag = self._lib.CVode(self._mem, target, self._out, ctypes.byref(self._tret), CV_NORMAL)
         if flag < 0:
-            self.update_counts()
             self.status = "failed"
             b = self._bad
             if b[0] and self._bad_record is not None and not self._bad_record:
-                y = b[2:].copy()
-                f_ext, q_src, zr, zrd = self._inputs
-                dy = self._base.rhs(float(b[1]), y, f_ext, q_src, (zr, zrd))
+                y, k = b[2:].copy(), self._keep  # the road as the callbacks last read it
+                dy = self._base.rhs(float(b[1]), y, k["f_ext"], k["q_src"], (k["zr"], k["zrd"]))
                 self._bad_record.update(t=float(b[1]), y=y, dy=dy)
             return f"CVODE returned {self._flag_name(flag)}"
         self._reached(self._tret.value, self._out_view[self._iperm], target)
-        if self.status == "finished":
-            self.update_counts()
         return None
 
     def _interpolate(self, tk: float) -> np.ndarray:

@@ -281,8 +281,10 @@ class _Inputs:
     """The loads, source flows and road input of one integration segment (between two input
     discontinuities). Inputs that cannot change inside the segment are evaluated once."""
 
-    def __init__(self, system, scenario, ta: float, tb: float):
+    def __init__(self, system, scenario, ta: float, tb: float, packed_road=None):
         self.tm = tm = 0.5 * (ta + tb)
+        #: the road as CVODE's C callbacks read it (hisnet.run.native.pack_road, once a run), or None
+        self.packed_road = packed_road
         self.scenario = scenario
         self.names = system.source_names
         self.corners = system.mech.corner_names
@@ -382,6 +384,7 @@ class _CvodeStepper(native.SegmentOutputs):
         if not r.success:
             raise RuntimeError(r.message)
         self._start(t0, y0, t_bound, grid)
+        self.nfev = self.njev = self.nlu = 0
 
     @property
     def steps(self) -> int:
@@ -422,8 +425,8 @@ def cycle_step(system, steps_per_cycle: float) -> float:
     hydraulics, whose roll mode rings for the 3 s of a roll pulse, body roll stays within 5.1e-4 of
     its peak of the exact solution (40 steps: 2.0e-3, 60: 9.0e-4;
     ``tests/validation/test_long_record.py``), and the half car's roll ring-down after 1 s stays
-    within 1.2 % of that tail's amplitude of a tight run's, where without the bound it departs by
-    1.6 to 2.2 % (``tests/unit/test_cvode.py``). The shipped cars' hydraulics damp their modes
+    within 0.2 % of that tail's amplitude of a tight run's, where without the bound it departs
+    five times as far and more (``tests/unit/test_cvode.py``). The shipped cars' hydraulics damp their modes
     more: at 40 steps their roll records were already within 3e-5 (half car) and 2.9e-4 (full car)
     of a tight run; from 20 to 80 steps per period the full car's steps rise by 8 %, steadily
     (``python tools/bench.py --steps-per-cycle``, docs/benchmarks.md)."""
@@ -540,6 +543,8 @@ def integrate_scenario(system, scenario, options: SolverOptions | None = None, y
     bad: dict = {}
     try:
         first = _Inputs(system, scenario, 0.0, edges[1])
+        callbacks_c = kernel is not None and opts.callbacks == "auto"
+        packed_road = native.pack_road(scenario, system.mech.corner_names) if callbacks_c else None
         dy0 = _safe_rates(lambda tt, yy: system.rhs(tt, yy, first.f_ext, first.flows(tt), first.road(tt)), 0.0, y)
         if not (np.all(np.isfinite(y)) and np.all(np.isfinite(dy0))):
             stats.status = "failed"
@@ -548,7 +553,7 @@ def integrate_scenario(system, scenario, options: SolverOptions | None = None, y
         for ta, tb in zip(edges[:-1], edges[1:]):
             if tb <= ta:
                 continue
-            inp = _Inputs(system, scenario, ta, tb)
+            inp = _Inputs(system, scenario, ta, tb, packed_road)
 
             def fun(tt, yy, inp=inp):
                 dy = rhs(tt, yy, inp.loads(tt), inp.flows(tt), inp.road(tt))
@@ -752,25 +757,8 @@ def _advance(solver, system, stats, Y, grid, pos, bad, failure, progress, check)
             t = pos["t"] = solver.t
             y_end = solver.y
             filled = pos["filled"]
-            if filled < len(grid) and grid[filled] == t and (filled + 1 == len(grid) or grid[filled + 1] > t):
-                Y[filled] = solver.y  # the usual CVODE step: to the next output time, exactly
-                pos["filled"] = filled + 1
-                if check is not None:
-                    check.sample(grid, Y, filled + 1)
-            elif filled < len(grid) and grid[filled] <= t:  # output samples passed by this step
-                hi = int(np.searchsorted(grid, t, side="right"))
-                ts = grid[filled:hi]
-                if isinstance(solver, _CVODE_STEPPERS):
-                    try:
-                        Y[filled:hi] = solver.sample(ts)
-                    except RuntimeError as exc:
-                        stats.status = "failed"
-                        stats.message = f"integrator failed at t = {solver.t:.6g} s ({exc})"
-                        raise _Stop from None
-                else:
-                    dense = solver.dense_output()
-                    Y[filled:hi] = dense(ts).T if len(ts) > 1 else dense(ts[0])[None, :]
-                pos["filled"] = hi
+            if filled < len(grid) and grid[filled] <= t:  # output samples passed by this step
+                hi = pos["filled"] = _write_samples(solver, stats, Y, grid, filled, t)
                 if check is not None:
                     check.sample(grid, Y, hi)
             if progress is not None:
@@ -778,6 +766,27 @@ def _advance(solver, system, stats, Y, grid, pos, bad, failure, progress, check)
     if check is not None:
         check.end(pos["t"], y_end, pos["filled"])
     return y_end
+
+
+def _write_samples(solver, stats, Y, grid, filled: int, t: float) -> int:
+    """Write into ``Y`` the output samples from ``grid[filled]`` to the step's time ``t``, and
+    return how many are written then. Raises _Stop when CVODE cannot interpolate."""
+    if grid[filled] == t and (filled + 1 == len(grid) or grid[filled + 1] > t):
+        Y[filled] = solver.y  # the usual CVODE step: to the next output time, exactly
+        return filled + 1
+    hi = int(np.searchsorted(grid, t, side="right"))
+    ts = grid[filled:hi]
+    if isinstance(solver, _CVODE_STEPPERS):
+        try:
+            Y[filled:hi] = solver.sample(ts)
+        except RuntimeError as exc:
+            stats.status = "failed"
+            stats.message = f"integrator failed at t = {solver.t:.6g} s ({exc})"
+            raise _Stop from None
+    else:
+        dense = solver.dense_output()
+        Y[filled:hi] = dense(ts).T if len(ts) > 1 else dense(ts[0])[None, :]
+    return hi
 
 
 class _Rollback(Exception):
@@ -885,7 +894,7 @@ def _cvode_stepper(system, kernel, inp, fun, bad, ta, y, tb, opts, atol, pattern
 
     ordered = kernel.ordered(perm)
     if linear == "band" and opts.callbacks == "auto" and inp.steady_loads and inp.steady_flows:
-        road = None if inp.flat else native.pack_road(inp.scenario, inp.corners)
+        road = inp.packed_road
         if (inp.flat or road is not None) and native.available() is None:
             lower, upper = half_bandwidths(cv_pattern, np.arange(n))
             inputs = (inp.f_ext, inp.q_src, None)
@@ -918,8 +927,6 @@ class _NonFinite(ArithmeticError):
 
 def _count(stats: RunStats, solver) -> None:
     if solver is not None:
-        if isinstance(solver, native.NativeCvodeStepper):
-            solver.update_counts()
         stats.nfev += solver.nfev + getattr(solver, "nfev_outside", 0)
         if isinstance(solver, _CVODE_STEPPERS):
             stats.steps += solver.steps
