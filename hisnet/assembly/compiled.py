@@ -66,10 +66,13 @@ from hisnet.assembly.system import (
     NEWTON_MAX_ITER,
     NEWTON_PTOL,
     NEWTON_RTOL,
+    NEWTON_SAFETY,
+    ROUNDOFF,
     System,
     colour_columns,
     guess_floor,
     liquid_pole,
+    quadratic_floor,
 )
 from hisnet.physics.components import EDGE_TYPES as EDGE_CLASSES
 from hisnet.physics.components import NODE_TYPES as NODE_CLASSES
@@ -171,8 +174,10 @@ _F8 = np.dtype(np.float64)
     F_FLUID,  # the fluid's constants (hisnet.physics.fluid.Fluid.constants)
     F_UNILATERAL,  # 1 where a tyre is unilateral, 0 where bilateral
     F_TP_PAR,  # the two-port families' parameter rows, element by element
+    F_DV_STATIC,  # the fluid's dv/dp at static pressure, per node (the recovery's known slope)
+    F_DVOL_STATIC,  # each node's dV/dp at static pressure
     _N_F,
-) = range(77)
+) = range(79)
 
 # Index parameters (ip).
 (
@@ -234,8 +239,9 @@ _F8 = np.dtype(np.float64)
     C_POLE,
     C_GUESS_FLOOR,
     C_ROLL_GRAVITY,  # m_s g h', the rolled body's gravity moment per radian (hisnet.physics.vehicle)
+    C_QUAD_FLOOR,  # hisnet.assembly.system.quadratic_floor
     _N_C,
-) = range(6)
+) = range(7)
 
 # Index scalars, ip[I_SCALAR] block.
 (
@@ -320,8 +326,11 @@ def _pressures(y, p_all, fp, ip):
     bx_ptr = _is(ip, I_BX_PTR)
     bx_col = _is(ip, I_BX_COL)
     bx_val = _fs(fp, ip, F_BX_VAL)
+    dv_static = _fs(fp, ip, F_DV_STATIC)
+    dvol_static = _fs(fp, ip, F_DVOL_STATIC)
     eps8 = 8.0 * 2.220446049250313e-16
     pole = fc[C_POLE]
+    smooth_above = fc[C_QUAD_FLOOR]
     for i in range(n_p):
         m = m_static[i] + cap[i] * (y[pp + i] - p_s)
         r = 0.0
@@ -340,6 +349,9 @@ def _pressures(y, p_all, fp, ip):
         lo = -math.inf
         hi = math.inf
         ok = False
+        # the secant's other end for the first step: static pressure, of known slope (System.pressures)
+        p_prev = p_s if abs(p - p_s) <= 0.5 * abs(p_s) else math.nan
+        dg_prev = m * dv_static[i] - dvol_static[i]
         for _ in range(NEWTON_MAX_ITER):
             v, dv, _h = fluid_properties(p, fl, False)
             V, dV = _node_volume(i, p, vg, fp, ip)
@@ -352,15 +364,22 @@ def _pressures(y, p_all, fp, ip):
                 lo = p
             elif g < 0.0:
                 hi = p
-            pn = p - g / dg
-            pn = min(pn, p + 3.0 * (abs(p) + NEWTON_GROW))
+            newton = p - g / dg
+            pn = min(newton, p + 3.0 * (abs(p) + NEWTON_GROW))
             pn = max(pn, max(p - (abs(p) + NEWTON_GROW), 0.5 * (p + pole)))
             if not (pn > lo and pn < hi) and lo > -math.inf and hi < math.inf:
                 pn = 0.5 * (lo + hi)
             step = abs(pn - p)
             tol = NEWTON_RTOL * abs(p) + NEWTON_PTOL
+            # Newton's predicted error kappa*step**2, kappa from the secant of g' (recover_pressure)
+            quadratic = pn == newton and p > smooth_above and p_prev > smooth_above and p != p_prev
+            if quadratic:
+                kappa = abs(dg - dg_prev) / (2.0 * abs(p - p_prev) * abs(dg))
+                quadratic = NEWTON_SAFETY * kappa * step * step <= ROUNDOFF * abs(pn)
+            p_prev = p
+            dg_prev = dg
             p = pn
-            if step <= tol:
+            if step <= tol or quadratic:
                 ok = True
                 break
         if not ok or not m > 0.0:
@@ -960,6 +979,7 @@ def _pack(system) -> tuple[_Pack, _Pack]:
     fc[C_ROLL_GRAVITY] = mech.roll_gravity
     fc[C_POLE] = liquid_pole(system.fluid)
     fc[C_GUESS_FLOOR] = guess_floor(system.fluid)
+    fc[C_QUAD_FLOOR] = quadratic_floor(system.fluid)
     F[F_FLUID] = system.fluid.constants
     F[F_T0] = mech.tyre_static
     F[F_UNILATERAL] = np.asarray(mech.unilateral, dtype=float)
@@ -995,6 +1015,7 @@ def _pack(system) -> tuple[_Pack, _Pack]:
     acc_of_node[np.asarray(acc_node, dtype=int)] = np.arange(len(acc_node))
     I[I_ACC_OF_NODE] = acc_of_node
     F[F_M_STATIC], F[F_CAP], F[F_VG_STATIC] = system.m_static, system.cap, system._vg_static
+    F[F_DV_STATIC], F[F_DVOL_STATIC] = system._dv_static, system._dV_static
     I[I_BND_FLOW] = system.bnd_flow
     F[F_BND_SIGN], F[F_BND_CAP] = system.bnd_sign, system.bnd_cap
     kc[K_BND_START] = system.bnd.start

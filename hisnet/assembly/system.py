@@ -65,7 +65,7 @@ from hisnet.errors import Issue, PhysicalError, TopologyError, warn_issues
 from hisnet.input.loader import Circuit
 from hisnet.physics.components import EDGE_TYPES, NODE_TYPES
 from hisnet.physics.components.base import Element
-from hisnet.physics.fluid import CAVITY_STIFFNESS, P_ATM
+from hisnet.physics.fluid import CAVITY_BAND, CAVITY_STIFFNESS, P_ATM, P_GAS_FLOOR
 from hisnet.physics.smooth import ramp_integral, step
 from hisnet.physics.vehicle import STOP_EPS, Mechanics, end_stop_force
 
@@ -77,6 +77,10 @@ NEWTON_RTOL = 1e-10
 NEWTON_PTOL = 1e-5
 
 
+#: how many times Newton's predicted error (``kappa*step**2``) must fit in the round-off to stop on it
+NEWTON_SAFETY = 4.0
+#: relative round-off of a pressure, which that predicted error must be below (4 eps)
+ROUNDOFF = 4.0 * np.finfo(float).eps
 #: Pa: the pressure recovery's steps without a bracket at most reach this far beyond twice |p|
 NEWTON_GROW = 1e4
 
@@ -95,7 +99,14 @@ def guess_floor(fluid) -> float:
     return fluid.vapour_pressure - 100.0 * CAVITY_STIFFNESS
 
 
-def recover_pressure(fluid, m, volume, guess) -> np.ndarray:
+def quadratic_floor(fluid) -> float:
+    """The pressure (Pa) above which the recovery's laws are smooth power laws, where Newton's
+    error follows from its step (:func:`recover_pressure`): above the cavity's onset and the
+    entrained gas's linear continuation (hisnet.physics.fluid), whose kinks a secant would miss."""
+    return max(fluid.vapour_pressure + CAVITY_BAND, P_GAS_FLOOR)
+
+
+def recover_pressure(fluid, m, volume, guess, ref=None) -> np.ndarray:
     """Pressures ``p`` (Pa) with ``m*v(p) = V(p)`` elementwise, for fluid masses ``m`` (kg) and
     ``volume(p) -> (V, dV/dp)`` (m^3, m^3/Pa). ``g(p) = m*v(p) - V(p)`` is decreasing (``v`` falls
     and ``V`` rises with pressure); Newton's method from ``guess`` (at least :func:`guess_floor`)
@@ -104,21 +115,44 @@ def recover_pressure(fluid, m, volume, guess) -> np.ndarray:
     with one side of the bracket unknown is limited (``NEWTON_GROW``, :func:`liquid_pole`). An entry is
     converged when its step is below ``NEWTON_RTOL*|p| + NEWTON_PTOL`` or ``g`` is at round-off
     (``8 eps`` of the volume, a near-rigid fluid); one that is not after ``NEWTON_MAX_ITER``
-    iterations, or that has no root (``m <= 0``), is NaN."""
+    iterations, or that has no root (``m <= 0``), is NaN.
+
+    A Newton step ``s`` from an iterate near the root leaves an error of about ``kappa*s**2``, with
+    ``kappa = |g''/(2 g')|`` (Newton's quadratic convergence; Dennis and Schnabel, *Numerical Methods
+    for Unconstrained Optimization and Nonlinear Equations*, 1996, theorem 5.2.1). So an entry is
+    also converged when ``NEWTON_SAFETY*kappa*s**2`` is below the new iterate's round-off
+    (``ROUNDOFF*|p|``), ``kappa`` taken
+    from the secant of ``g'`` between the iterate and the one before it (or ``ref = (p_ref, g'(p_ref))``,
+    a point of known slope, for the first step from a guess within half of ``|p_ref|``), where
+    both lie above :func:`quadratic_floor` and the step was Newton's own (not limited, not
+    bisected). That saves the iteration that would only confirm a step whose result is already
+    exact to round-off, and leaves the pressures as they were, to the last bit
+    (tests/unit/test_fluid.py). Stopping on ``kappa*s**2`` below the tolerance instead saves more
+    iterations but leaves errors of up to 1e-4 Pa that differ from one state to the next: they
+    showed in the finite-difference Jacobian and moved the half car's ring-down by 0.2 % of its
+    amplitude."""
     p = np.maximum(np.broadcast_to(guess, np.shape(m)), guess_floor(fluid))
     lo = np.full_like(p, -np.inf)
     hi = np.full_like(p, np.inf)
     todo = np.ones(p.shape, dtype=bool)
     eps8 = 8.0 * np.finfo(float).eps
+    if ref is None:
+        prev = (np.full_like(p, np.nan), np.full_like(p, np.nan))
+    else:
+        p_ref, dg_ref = (np.broadcast_to(np.asarray(x, dtype=float), p.shape) for x in ref)
+        prev = (np.where(np.abs(p - p_ref) <= 0.5 * np.abs(p_ref), p_ref, np.nan), dg_ref)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        p = _newton(fluid, m, volume, p, lo, hi, todo, eps8)
+        p = _newton(fluid, m, volume, p, lo, hi, todo, eps8, prev)
     p[todo | ~(m > 0)] = np.nan
     return p
 
 
-def _newton(fluid, m, volume, p, lo, hi, todo, eps8):
-    """The iterations of :func:`recover_pressure` (``todo`` is cleared where converged)."""
+def _newton(fluid, m, volume, p, lo, hi, todo, eps8, prev):
+    """The iterations of :func:`recover_pressure` (``todo`` is cleared where converged; ``prev``:
+    the point and slope of the secant for the first step)."""
     pole = liquid_pole(fluid)
+    smooth_above = quadratic_floor(fluid)
+    p_prev, dg_prev = prev
     for _ in range(NEWTON_MAX_ITER):
         v, dv, _ = fluid.properties(p)
         V, dV = volume(p)
@@ -126,16 +160,22 @@ def _newton(fluid, m, volume, p, lo, hi, todo, eps8):
         dg = m * dv - dV
         lo = np.where(g > 0, p, lo)
         hi = np.where(g < 0, p, hi)
-        pn = p - g / dg
+        newton = p - g / dg
         # without the bracket's other side, a step at most doubles the distance from zero (a
         # precharge band's flat side would send Newton far off) and stays above the liquid law's pole
-        pn = np.minimum(pn, p + 3.0 * (np.abs(p) + NEWTON_GROW))
+        pn = np.minimum(newton, p + 3.0 * (np.abs(p) + NEWTON_GROW))
         pn = np.maximum(pn, np.maximum(p - (np.abs(p) + NEWTON_GROW), 0.5 * (p + pole)))
         outside = ~((pn > lo) & (pn < hi))
         both = np.isfinite(lo) & np.isfinite(hi)
         pn = np.where(outside & both, 0.5 * (lo + hi), pn)
+        step = np.abs(pn - p)
+        tol = NEWTON_RTOL * np.abs(p) + NEWTON_PTOL
+        kappa = np.abs(dg - dg_prev) / (2.0 * np.abs(p - p_prev) * np.abs(dg))
+        quadratic = (pn == newton) & (p > smooth_above) & (p_prev > smooth_above)
+        quadratic &= NEWTON_SAFETY * kappa * step * step <= ROUNDOFF * np.abs(pn)
         at_root = np.abs(g) <= eps8 * np.abs(V)  # g at round-off: p is as good as it gets
-        done = at_root | (np.abs(pn - p) <= NEWTON_RTOL * np.abs(p) + NEWTON_PTOL)
+        done = at_root | (step <= tol) | quadratic
+        p_prev, dg_prev = p, dg
         p = np.where(todo & ~at_root, pn, p)
         todo &= ~done
         if not todo.any():
@@ -306,6 +346,8 @@ class System:
         self.cap_circuit = np.bincount(self.fluid_circuit, self.cap, minlength=n_c)
         #: kg per unit of each boundary state: its circuit's total static capacitance
         self.bnd_cap = self.cap_circuit[self.fluid_circuit[self.bnd_node]] if len(self.bnd_node) else np.zeros(0)
+        #: the recovery's slope at static pressure, g'(p_s) = m*dv - dV: dv (m^3/kg/Pa) and each node's dV (m^3/Pa)
+        self._dv_static, self._dV_static = dv, dV
         self._p_guess = p.copy()
         self._m_last = np.full(self.n_p, np.nan)
         self._vg_last = np.full(self.n_p, np.nan)
@@ -404,7 +446,8 @@ class System:
                 return self._p_guess.copy()
         if guess is None:
             guess = self.linear_pressures(y, vg)
-        p = recover_pressure(self.fluid, m, lambda pp: self._volume_at(pp, vg), guess)
+        ref = (self.p_static, m * self._dv_static - self._dV_static)
+        p = recover_pressure(self.fluid, m, lambda pp: self._volume_at(pp, vg), guess, ref)
         if one:
             p[same] = self._p_guess[same]
             ok = np.isfinite(p)

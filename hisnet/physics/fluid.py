@@ -63,7 +63,7 @@ from hisnet.physics.laws import anywhere, law
 from hisnet.physics.smooth import ramp_integral
 
 P_ATM = 101_325.0  # Pa
-_P_GAS_FLOOR = 1.0e3  # Pa: below this the gas volume continues linearly (see gas_properties)
+P_GAS_FLOOR = 1.0e3  # Pa: below this the gas volume continues linearly (see gas_properties)
 #: w, Pa: width of the smooth onset of a cavity about the vapour pressure
 CAVITY_BAND = 500.0
 #: P_c, Pa: how far below the vapour pressure a node goes per liquid volume of cavity it holds
@@ -170,13 +170,13 @@ def liquid_properties(p, c, need_h):
 @law
 def gas_properties(p, c, need_h):
     """The entrained gas's volume, dv/dp and enthalpy per unit liquid mass: the polytropic law
-    above ``_P_GAS_FLOOR``, continued below it by its tangent (C1), so that a pressure demanded
+    above ``P_GAS_FLOOR``, continued below it by its tangent (C1), so that a pressure demanded
     below the floor meets the large, finite compliance of released gas instead of a singularity."""
     n = c[FC_AIR_N]
-    pg = np.maximum(p, _P_GAS_FLOOR)
+    pg = np.maximum(p, P_GAS_FLOOR)
     gas = c[FC_GAS_COEFF] * np.exp(np.log(P_ATM / pg) / n)
     dgas = -gas / (n * pg)
-    d = np.minimum(p - _P_GAS_FLOOR, 0.0)  # below the floor only
+    d = np.minimum(p - P_GAS_FLOOR, 0.0)  # below the floor only
     if not need_h:
         h = 0.0 * gas
     elif c[FC_AIR_ISO] == 1.0:

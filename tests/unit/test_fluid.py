@@ -279,3 +279,47 @@ def test_assembled_pressure_rate_uses_the_effective_modulus():
     assert dy[system.pp][interior] == pytest.approx(rho_ref * q / dm_dp[interior], rel=2e-4)
     # and nearly the textbook beta_eff*Q/V (rho_ref*v(p) = 1 within 0.2 %)
     assert dy[system.pp][a] == pytest.approx(-beta_eff * q / V[a], rel=3e-3)
+
+
+class _Counted:
+    """A fluid whose law evaluations are counted (entries, not calls)."""
+
+    def __init__(self, fluid):
+        self.fluid, self.evaluations = fluid, 0
+
+    def properties(self, p):
+        self.evaluations += np.size(p)
+        return self.fluid.properties(p)
+
+    def __getattr__(self, name):
+        return getattr(self.fluid, name)
+
+
+@pytest.mark.parametrize("name", sorted(FLUIDS))
+def test_the_recovery_stops_on_newtons_predicted_error_with_the_pressures_unchanged(name):
+    """recover_pressure given the slope at static pressure (what System.pressures gives it) stops
+    once Newton's predicted error is below round-off: the same pressures to the last bit, in fewer
+    evaluations of the laws where the start is close (a quiet circuit's nodes). A rigid 1-litre node
+    with wall compliance, started from the pressure linearised about 2 MPa, as the assembled model
+    starts it."""
+    from hisnet.assembly.system import recover_pressure
+
+    fluid, p_s, V0, c_wall = FLUIDS[name], 2e6, 1e-3, 1e-13
+
+    def volume(p):
+        return V0 + c_wall * (p - P_ATM), np.full_like(p, c_wall)
+
+    v_s, dv_s, _ = fluid.properties(np.array([p_s]))
+    m_s = volume(p_s)[0] / v_s[0]
+    cap = -(m_s * dv_s[0] - c_wall) / v_s[0]  # dm/dp at static
+    # the small excursions of a quiet circuit (the start is then within a pascal), and large ones
+    p_true = p_s * np.concatenate([1.0 + np.linspace(-1e-3, 1e-3, 40), np.geomspace(0.3, 3.0, 10)])
+    m = volume(p_true)[0] / fluid.properties(p_true)[0]
+    guess = p_s + (m - m_s) / cap
+    slope = m * dv_s[0] - c_wall  # g'(p_s) at each mass
+    plain, quick = _Counted(fluid), _Counted(fluid)
+    before = np.array([recover_pressure(plain, m[[k]], volume, guess[[k]])[0] for k in range(len(m))])
+    after = [recover_pressure(quick, m[[k]], volume, guess[[k]], (p_s, slope[[k]]))[0] for k in range(len(m))]
+    np.testing.assert_array_equal(after, before)
+    np.testing.assert_allclose(before, p_true, rtol=1e-11)
+    assert quick.evaluations <= 0.9 * plain.evaluations, (quick.evaluations, plain.evaluations)
