@@ -45,6 +45,11 @@ CV_NORMAL = 1
 CV_SUCCESS = 0
 CV_TSTOP_RETURN = 1
 
+#: output times one ``step()`` of :class:`NativeCvodeStepper` passes before it returns to the
+#: solver's loop, which then checks the fluid mass (hisnet.run.solve._MassGuard, every 10 samples)
+#: and the progress: the loop's Python, some 10 us an output time, paid once for ten of them
+BATCH = 10
+
 #: user-data slots (an int64 array whose address CVODE hands to the callbacks)
 (
     U_N,  # number of states
@@ -596,6 +601,11 @@ class NativeCvodeStepper(SegmentOutputs):
         self._tret = ctypes.c_double()
         self._start(t0, y0, t_bound, grid)
         self._out_view = np.ctypeslib.as_array(lib.N_VGetArrayPointer(self._out), shape=(n,))
+        # the states of the last step()'s output times (system order), which sample() hands out
+        self._batch_t = np.empty(BATCH)
+        self._batch_y = np.empty((BATCH, n))
+        self._batch_n = 0
+        self._pending = None  # what stopped the last batch early: a failed CVode's flag, or a non-finite state
 
     def _vector(self, values: np.ndarray):
         v = self._lib.N_VNew_Serial(len(values), self._ctx)
@@ -637,18 +647,83 @@ class NativeCvodeStepper(SegmentOutputs):
         return self.njev * self.n_groups
 
     def step(self):
-        target = self._targets[self._next]
-        flag = self._lib.CVode(self._mem, target, self._out, ctypes.byref(self._tret), CV_NORMAL)
-        if flag < 0:
-            self.status = "failed"
-            b = self._bad
-            if b[0] and self._bad_record is not None and not self._bad_record:
-                y, k = b[2:].copy(), self._keep  # the road as the callbacks last read it
-                dy = self._base.rhs(float(b[1]), y, k["f_ext"], k["q_src"], (k["zr"], k["zrd"]))
-                self._bad_record.update(t=float(b[1]), y=y, dy=dy)
-            return f"CVODE returned {self._flag_name(flag)}"
-        self._reached(self._tret.value, self._out_view[self._iperm], target)
+        """CVODE through the next output times (up to :data:`BATCH`, the segment's end the last),
+        their states kept for :meth:`sample`; a message when CVODE fails. A failure, a
+        non-finite state or an interrupt after the batch's first time ends the batch before it, so
+        that the solver writes the samples already computed, and the next call reports it."""
+        if self._pending is not None:
+            return self._report(*self._pending)
+        lib, mem, out, tret = self._lib, self._mem, self._out, self._tret
+        targets, bt, by, iperm, view = self._targets, self._batch_t, self._batch_y, self._iperm, self._out_view
+        j = 0
+        try:
+            while j < BATCH:
+                target = targets[self._next]
+                flag = lib.CVode(mem, target, out, ctypes.byref(tret), CV_NORMAL)
+                if flag < 0:
+                    if j == 0:
+                        return self._report(flag)
+                    self._pending = (flag,)
+                    break
+                bt[j] = t = tret.value
+                view.take(iperm, out=by[j])
+                j += 1
+                if t >= target:
+                    self._next += 1
+                if t >= self.t_bound:
+                    break
+        except KeyboardInterrupt:  # Ctrl-C between two output times: those before it are kept
+            if j == 0:
+                raise
+            self._pending = (KeyboardInterrupt,)
+        finite = np.isfinite(by[:j]).all(axis=1)
+        if not finite.all():  # the first non-finite state: the solver fails on it, after the ones before
+            first = int(np.argmin(finite))
+            if first > 0:
+                self._pending = (None, float(bt[first]), by[first].copy())
+            j = max(first, 1)
+        self._batch_n = j
+        self._set(float(bt[j - 1]), by[j - 1].copy())
         return None
+
+    def _set(self, t, y) -> None:
+        self.t, self.y = t, y
+        if self.t >= self.t_bound:
+            self.status = "finished"
+
+    def _report(self, flag, t=None, y=None):
+        """The end of a batch that :meth:`step` deferred: CVODE's failure (its message), the
+        non-finite state ``y`` at ``t`` (the state the solver then fails on), or an interrupt."""
+        self._pending = None
+        self._batch_n = 0
+        if flag is KeyboardInterrupt:
+            raise KeyboardInterrupt
+        if flag is None:
+            self._set(t, y)
+            return None
+        self.status = "failed"
+        b = self._bad
+        if b[0] and self._bad_record is not None and not self._bad_record:
+            y, k = b[2:].copy(), self._keep  # the road as the callbacks last read it
+            dy = self._base.rhs(float(b[1]), y, k["f_ext"], k["q_src"], (k["zr"], k["zrd"]))
+            self._bad_record.update(t=float(b[1]), y=y, dy=dy)
+        return f"CVODE returned {self._flag_name(flag)}"
+
+    def sample(self, ts):
+        """As :meth:`SegmentOutputs.sample`, the output times of the last batch from its states."""
+        ts = np.asarray(ts, dtype=float)
+        n = self._batch_n
+        if n == 0:
+            return super().sample(ts)
+        bt = self._batch_t[:n]
+        k = np.minimum(np.searchsorted(bt, ts), n - 1)
+        hit = bt[k] == ts
+        if hit.all():
+            return self._batch_y[k]
+        out = np.empty((len(ts), len(self.y)))
+        out[hit] = self._batch_y[k[hit]]
+        out[~hit] = super().sample(ts[~hit])
+        return out
 
     def _interpolate(self, tk: float) -> np.ndarray:
         flag = self._lib.CVodeGetDky(self._mem, tk, 0, self._out)

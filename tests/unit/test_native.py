@@ -87,6 +87,26 @@ def test_a_non_finite_rate_in_the_c_callback_fails_the_run_naming_the_state(half
     assert len(r.time) == 1  # nothing past the start was computed
 
 
+def test_a_failure_inside_a_batch_of_output_times_keeps_the_ones_before_it(half, monkeypatch):
+    """A step() passes native.BATCH output times; CVODE failing at the 25th (inside the third
+    batch) ends the run there with the 24 before it written, and CVODE's message."""
+    lib = native._sundials()
+    original, calls = lib.CVode, []
+
+    def cvode(*args):
+        calls.append(args[1])
+        return -3 if len(calls) == 25 else original(*args)  # -3: CV_ERR_FAILURE
+
+    monkeypatch.setattr(lib, "CVode", cvode)
+    sc = half.circuit.scenario("roll_50kNm")
+    sc.end_time = 0.05
+    r = hisnet.simulate(half, sc, SolverOptions())
+    assert native.BATCH < 24 and r.solver["status"] == "failed"
+    assert "CVODE returned CV_ERR_FAILURE" in r.solver["message"]
+    assert len(r.time) == 25 and r.time[-1] == pytest.approx(calls[23])  # the start, then 24 reached
+    assert np.all(np.isfinite(r["body.roll"]))
+
+
 def test_an_interrupt_during_a_direct_run_keeps_what_was_computed(half, monkeypatch):
     """Ctrl-C while CVODE runs in C: Python sees it when CVODE returns at the next output time."""
     original = native.NativeCvodeStepper.step
