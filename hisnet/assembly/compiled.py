@@ -176,8 +176,10 @@ _F8 = np.dtype(np.float64)
     F_TP_PAR,  # the two-port families' parameter rows, element by element
     F_DV_STATIC,  # the fluid's dv/dp at static pressure, per node (the recovery's known slope)
     F_DVOL_STATIC,  # each node's dV/dp at static pressure
+    F_S_DENSE,  # the corners' deflections per DOF, S, row by row (the Jacobian's strut-resolved rows)
+    W_FS0,  # the strut forces at the Jacobian's state
     _N_F,
-) = range(79)
+) = range(81)
 
 # Index parameters (ip).
 (
@@ -229,8 +231,11 @@ _F8 = np.dtype(np.float64)
     I_TP_S0,  # the element's first own state
     I_TP_PTR,  # each registered two-port family's range of elements
     I_TP_POFF,  # each element's offset in F_TP_PAR (and the end)
+    I_JAC_DOF,  # each Jacobian entry's DOF where its row is a strut-resolved acceleration, else -1
+    I_STRUT_PTR,  # the corners whose strut force each state moves (CSC of System.strut_sparsity)
+    I_STRUT_ROW,
     _N_I,
-) = range(49)
+) = range(52)
 
 # Float scalars, fp[F_SCALAR] block.
 (
@@ -616,8 +621,22 @@ def _jacobian_kernel(f_ext, q_src, zr, zrd, need_f0, data, fp, ip):
     grp_col = _is(ip, I_GRP_COL)
     col_ptr = _is(ip, I_JAC_PTR)
     rows = _is(ip, I_JAC_ROW)
+    jac_dof = _is(ip, I_JAC_DOF)
+    strut_ptr = _is(ip, I_STRUT_PTR)
+    strut_row = _is(ip, I_STRUT_ROW)
+    f_strut = _fs(fp, ip, W_FSTRUT)
+    fs0 = _fs(fp, ip, W_FS0)
+    s_dense = _fs(fp, ip, F_S_DENSE)
+    mass = _fs(fp, ip, F_MASS)
+    n_dof = _is(ip, I_SCALAR)[K_N_DOF]
+    roll_gravity = _fs(fp, ip, F_SCALAR)[C_ROLL_GRAVITY]
+    resolve = len(strut_row) > 0
     if need_f0:
         _rhs_kernel(y0, f_ext, q_src, zr, zrd, f0, fp, ip)
+    elif resolve:
+        _rhs_kernel(y0, f_ext, q_src, zr, zrd, fpert, fp, ip)  # for the strut forces at y0
+    for c in range(len(fs0)):
+        fs0[c] = f_strut[c]
     for j in range(len(y0)):
         yp[j] = y0[j]
     for g in range(len(grp_ptr) - 1):
@@ -634,8 +653,21 @@ def _jacobian_kernel(f_ext, q_src, zr, zrd, need_f0, data, fp, ip):
             j = grp_col[m]
             yp[j] = y0[j]
             for e in range(col_ptr[j], col_ptr[j + 1]):
-                r = rows[e]
-                data[e] = (fpert[r] - f0[r]) / hstep[j]
+                d = jac_dof[e]
+                if d < 0:
+                    r = rows[e]
+                    data[e] = (fpert[r] - f0[r]) / hstep[j]
+                    continue
+                # a body acceleration, -S^T f_strut / mass (+ the roll's gravity): from the strut
+                # forces that column j moves, which no other column of the group moves
+                acc = 0.0
+                for k in range(strut_ptr[j], strut_ptr[j + 1]):
+                    c = strut_row[k]
+                    acc += s_dense[c * n_dof + d] * (f_strut[c] - fs0[c])
+                val = -acc / hstep[j]
+                if d == 1 and j == 1:
+                    val += roll_gravity
+                data[e] = val / mass[d]
 
 
 def _rhs_ordered(ycv, perm, ysys, fsys, f_ext, q_src, zr, zrd, out, fp, ip):
@@ -1129,6 +1161,7 @@ def _pack(system) -> tuple[_Pack, _Pack]:
     ptr, cols, vals = _csr(system.B.T)
     I[I_BT_PTR], I[I_BT_COL], F[F_BT_VAL] = ptr, cols, vals
     F[F_K_S], F[F_C_S], F[F_K_T], F[F_C_T], F[F_MASS] = mech.k_s, mech.c_s, mech.k_t, mech.c_t, mech.mass
+    F[F_S_DENSE] = np.asarray(mech.S, dtype=float).ravel()
     I[I_WHEEL] = mech.wheel
     I[I_STOP_CORNER] = system.stop_corner
     F[F_STOP_BUMP], F[F_STOP_REBOUND] = system.s_bump, system.s_rebound
@@ -1150,6 +1183,7 @@ def _pack(system) -> tuple[_Pack, _Pack]:
         (W_S, n_c),
         (W_SD, n_c),
         (W_FSTRUT, n_c),
+        (W_FS0, n_c),
         (W_STOP, n_c),
         (W_GEN, mech.n),
         (J_Y0, n),
@@ -1193,15 +1227,30 @@ class CompiledRHS:
         pattern.data[:] = 1.0
         #: the structural non-zeros of d(rhs)/dy (csc, sorted indices): the order of jacobian_data
         self.jac_pattern = pattern
-        groups = colour_columns(pattern)
-        #: how many column colours the Jacobian's differences perturb together (rhs calls per Jacobian)
+        resolved = strut_resolved_rows(system, pattern)
+        strut = sp.csc_matrix(system.strut_sparsity())
+        colouring = pattern
+        if resolved:  # the body's rows leave the colouring; the strut forces they read join it
+            keep = np.ones(system.n_states)
+            keep[list(resolved)] = 0.0
+            sparse_rows = (sp.diags(keep) @ pattern).tocsc()
+            sparse_rows.eliminate_zeros()
+            colouring = sp.vstack([sparse_rows, strut]).tocsc()
+        groups = colour_columns(colouring)
+        #: how many column colours the Jacobian's differences perturb together
         self.n_groups = len(groups)
-        #: rhs evaluations made by the last jacobian call (one per colour, one more without f0)
-        self.jacobian_calls = self.n_groups
+        #: rhs evaluations of a Jacobian given its state's rates: one per colour, and one at the
+        #: state itself for its strut forces where the body's rows are resolved through them
+        self.calls_per_jacobian = self.n_groups + int(bool(resolved))
+        #: rhs evaluations made by the last jacobian call (one more without f0)
+        self.jacobian_calls = self.calls_per_jacobian
         I[I_GRP_PTR] = np.cumsum([0] + [len(g) for g in groups])
         I[I_GRP_COL] = [j for g in groups for j in g]
         I[I_JAC_PTR] = pattern.indptr
         I[I_JAC_ROW] = pattern.indices
+        I[I_JAC_DOF] = [resolved.get(int(r), -1) for r in pattern.indices]
+        I[I_STRUT_PTR] = strut.indptr if resolved else np.zeros(system.n_states + 1)
+        I[I_STRUT_ROW] = strut.indices if resolved else []
 
         fp, f_off = F.finish()
         idata, i_off = I.finish()
@@ -1294,7 +1343,7 @@ class CompiledRHS:
         if not out_data.flags.c_contiguous:
             raise ValueError("out_data must be contiguous")
         self._jac_fn(f_ext, q_src, zr, zrd, need_f0, out_data, self._fp, self._ip)
-        self.jacobian_calls = self.n_groups + int(need_f0)
+        self.jacobian_calls = self.n_groups + int(need_f0 or self.calls_per_jacobian > self.n_groups)
         return out_data
 
     def ordered(self, perm) -> OrderedRHS:
@@ -1348,7 +1397,30 @@ class OrderedRHS:
         b = self.base
         f_ext, q_src, zr, zrd = b._inputs(f_ext, q_src, road)
         self._jac_fn(ycv, fcv, self.perm, f_ext, q_src, zr, zrd, self._data, self.rows, self.cols, out, b._fp, b._ip)
-        b.jacobian_calls = b.n_groups
+        b.jacobian_calls = b.calls_per_jacobian
+
+
+def strut_resolved_rows(system, pattern) -> dict[int, int]:
+    """The acceleration rows of the body's DOFs (row: DOF) whose Jacobian the compiled kernel takes
+    from the strut forces' differences: ``-S^T f_strut / m`` (and the roll's gravity on the roll),
+    each of those rows reading every strut and so every chamber. Out of the colouring, they no
+    longer set the number of colours to their own width (the half car's 20 states, the full car's
+    38). A row whose pattern holds a state the struts do not read stays differenced directly."""
+    mech = system.mech
+    strut = sp.csr_matrix(system.strut_sparsity())
+    rows = sp.csr_matrix(pattern)
+    S = np.asarray(mech.S)
+    out = {}
+    for d in sorted(set(range(mech.n)) - {int(w) for w in mech.wheel}):
+        cover = set()
+        for c in np.nonzero(S[:, d])[0]:
+            cover.update(strut.indices[strut.indptr[c] : strut.indptr[c + 1]].tolist())
+        if d == 1:
+            cover.add(system.mq.start + 1)  # the rolled body's weight moment (gen[1] in the kernel)
+        r = system.mv.start + d
+        if set(rows.indices[rows.indptr[r] : rows.indptr[r + 1]].tolist()) <= cover:
+            out[r] = d
+    return out
 
 
 def compile_system(system) -> CompiledRHS:

@@ -601,9 +601,17 @@ class System:
                         add([bnd_of_flow[int(k)]], [dcol])
         r = np.concatenate(rows)
         c = np.concatenate(cols)
-        # so far the columns of the nodes stand for their pressures; a node's pressure depends on
-        # its mass state and on its volume: the displacements of its chambers and its spools' lifts
+        # so far the columns of the nodes stand for their pressures
         by_pressure = sp.coo_matrix((np.ones(len(r)), (r, c)), shape=(n, n)).tocsr()
+        m = (by_pressure @ self._pressure_dependence()).tocsr()
+        m.data[:] = 1.0
+        return m
+
+    def _pressure_dependence(self) -> sp.csr_matrix:
+        """The identity, but for the rows of the mass states, which stand for their node's pressure:
+        a node's pressure depends on its mass state and on its volume, the displacements of its
+        chambers and its spools' lifts (n by n, ones)."""
+        n = self.n_states
         dr, dc = [np.arange(n)], [np.arange(n)]
         rq, cq = np.nonzero(np.abs(self.BS) > 0)
         dr.append(self.pp.start + rq)
@@ -612,9 +620,25 @@ class System:
         dr.append(self.pp.start + bx.row)
         dc.append(bx.col)
         dp_dy = sp.coo_matrix((np.ones(sum(map(len, dr))), (np.concatenate(dr), np.concatenate(dc))), shape=(n, n))
-        m = (by_pressure @ dp_dy.tocsr()).tocsr()
-        m.data[:] = 1.0
-        return m
+        return dp_dy.tocsr()
+
+    def strut_sparsity(self) -> sp.csr_matrix:
+        """Structural non-zeros of the corners' strut forces by the states (n_corners by n, ones):
+        a strut's spring, damper and end stops read its deflection ``S q`` and its rate ``S v``, its
+        cylinder the pressures of its chambers (``B^T p``). The compiled Jacobian differences the
+        strut forces to fill the body's rows, which read every strut (hisnet.assembly.compiled)."""
+        mech, n = self.mech, self.n_states
+        c, d = np.nonzero(np.abs(mech.S) > 0)
+        rows, cols = [c, c], [self.mq.start + d, self.mv.start + d]  # deflection and its rate
+        c, i = np.nonzero(np.abs(self.B.T) > 0)  # corners by their chambers' pressure nodes
+        rows.append(c)
+        cols.append(self.pp.start + i)
+        by_pressure = sp.coo_matrix(
+            (np.ones(sum(map(len, rows))), (np.concatenate(rows), np.concatenate(cols))), shape=(len(mech.S), n)
+        )
+        out = (by_pressure.tocsr() @ self._pressure_dependence()).tocsr()
+        out.data[:] = 1.0
+        return out
 
     # -- invariants ------------------------------------------------------------------------------
     def fluid_circuits(self):

@@ -533,7 +533,7 @@ class NativeCvodeStepper(SegmentOutputs):
         self._bad = keep["bad"]
         self._bad_record = bad
         self._base = base
-        self.n_groups = base.n_groups
+        self.calls_per_jacobian = base.calls_per_jacobian
         self._ctx = ctypes.c_void_p()
         self._mem = ctypes.c_void_p()
         self._vectors = []
@@ -644,7 +644,7 @@ class NativeCvodeStepper(SegmentOutputs):
     @property
     def nfev_outside(self) -> int:
         """Right-hand sides of the Jacobian's differences, which CVODE does not count."""
-        return self.njev * self.n_groups
+        return self.njev * self.calls_per_jacobian
 
     def step(self):
         """CVODE through the next output times (up to :data:`BATCH`, the segment's end the last),

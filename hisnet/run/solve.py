@@ -907,7 +907,7 @@ def _cvode_stepper(system, kernel, inp, fun, bad, ta, y, tb, opts, atol, pattern
 
     def jac_into(tt, ycv, fcv, out):
         ordered.jacobian_into(tt, ycv, fcv, out, inp.loads(tt), inp.flows(tt), inp.road(tt))
-        stepper.nfev_outside += kernel.n_groups
+        stepper.nfev_outside += kernel.calls_per_jacobian
 
     stepper = _CvodeStepper(rhs_into, jac_into, ta, y, tb, opts, atol, cv_pattern, linear, perm, max_step, grid, bad)
     return stepper

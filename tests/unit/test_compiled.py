@@ -433,7 +433,16 @@ def test_jacobian_matches_finite_differences_of_the_numpy_rhs(cases, name):
         # mass, some eps*beta of pressure) into each forward difference of a mass column
         assert np.all(np.abs(J - ref) * typ[None, :] <= 1e-4 * row)
         fwd = forward_jacobian(k.rhs, typ, y, f_ext, q_src, road)
-        assert np.all(np.abs(J - fwd) * typ[None, :] <= 1e-12 * row)
+        # the body's rows come from the strut forces' differences (compiled.strut_resolved_rows):
+        # they agree with differences of the accelerations to those differences' own round-off,
+        # some eps * |rate| / step of each entry, sqrt(eps) * |rate| per typical change
+        slack = np.zeros((len(y), 1))
+        resolved = list(compiled.strut_resolved_rows(s, k.jac_pattern))
+        slack[resolved, 0] = 8.0 * np.sqrt(np.finfo(float).eps) * np.abs(k.rhs(0.0, y, f_ext, q_src, road))[resolved]
+        assert np.all(np.abs(J - fwd) * typ[None, :] <= 1e-12 * row + slack)
+        if name in ("halfcar", "fullcar"):  # every body DOF: the colours no longer follow their rows
+            assert len(resolved) == s.mech.n - len(s.mech.wheel)
+            assert k.n_groups < k.jac_pattern.getnnz(axis=1).max()
 
 
 def test_jacobian_data_fills_in_place_with_or_without_f0(cases):
@@ -444,14 +453,14 @@ def test_jacobian_data_fills_in_place_with_or_without_f0(cases):
     f_ext, q_src, road = case.random_inputs(rng, True, False)
     data = np.full(k.jac_pattern.nnz, np.nan)
     assert k.jacobian_data(0.0, y, f_ext, q_src, road, None, data) is data
-    assert k.jacobian_calls == k.n_groups + 1
+    assert k.jacobian_calls == k.n_groups + 1  # the rates at y (and its strut forces), then a colour a call
     assert k.n_groups < s.n_states / 5  # the colouring groups many columns
     f0 = k.rhs(0.0, y, f_ext, q_src, road)
     frozen_y, frozen_f0 = y.copy(), f0.copy()
     frozen_y.flags.writeable = frozen_f0.flags.writeable = False
     again = np.empty_like(data)
     k.jacobian_data(0.0, frozen_y, f_ext, q_src, road, frozen_f0, again)
-    assert k.jacobian_calls == k.n_groups
+    assert k.jacobian_calls == k.calls_per_jacobian == k.n_groups + 1  # the strut forces at y still
     np.testing.assert_array_equal(again, data)
     J = k.jacobian(0.0, y, f_ext, q_src, road)
     assert J.format == "csc" and J.has_sorted_indices
