@@ -1263,6 +1263,7 @@ class CompiledRHS:
         self._flat = np.zeros(self._shape_road)
         self._n_p = system.n_p
         self._n_pressures = f_off[W_P + 1] - f_off[W_P]  # the kernel's pressure array, fixed ones included
+        self._p_scratch = np.empty(self._n_pressures)
 
     def pressures(self, Y) -> np.ndarray:
         """Node pressures (Pa) of one state or of rows of states ``Y``: the kernel's recovery
@@ -1276,6 +1277,13 @@ class CompiledRHS:
             fn(rows[k], p_all, self._fp, self._ip)
             out[k] = p_all[: self._n_p]
         return out if Y.ndim > 1 else out[0]
+
+    def pressures_exist(self, y) -> bool:
+        """Whether every node's pressure of the state ``y`` (one, a contiguous float64 array) has a
+        solution: :meth:`pressures` without its checks and copies, for a run's checks on its way."""
+        p = self._p_scratch
+        self._pressures_fn(y, p, self._fp, self._ip)
+        return bool(np.isfinite(p[: self._n_p]).all())
 
     def with_roll_gravity(self, value: float) -> CompiledRHS:
         """A copy whose right-hand side applies the rolled body's weight moment ``value * phi``

@@ -665,6 +665,20 @@ class System:
         the mass states of ``y`` (one state)."""
         return np.bincount(self.fluid_circuit, self.node_mass(y), minlength=len(self.cap_circuit))
 
+    def mass_map(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(M, c)`` with ``M @ y + c`` each fluid circuit's mass held plus the mass that left it
+        through its boundaries (kg; :meth:`fluid_mass` plus :meth:`boundary_mass`), both linear in
+        the state: one product for a check on every few output samples."""
+        n_c = len(self.cap_circuit)
+        M = np.zeros((n_c, self.n_states))
+        c = np.zeros(n_c)
+        np.add.at(M, (self.fluid_circuit, self.pp.start + np.arange(self.n_p)), self.cap)
+        np.add.at(c, self.fluid_circuit, self.m_static - self.cap * self.p_static)
+        if len(self.bnd_node):
+            states = self.bnd.start + np.arange(len(self.bnd_node))
+            np.add.at(M, (self.fluid_circuit[self.bnd_node], states), self.bnd_cap)
+        return M, c
+
     def boundary_mass(self, y) -> np.ndarray:
         """Fluid mass that has left each fluid circuit through its boundaries (reservoirs, flow
         sources) since the start (kg; negative: it came in), for state ``y`` or rows of states."""

@@ -46,9 +46,10 @@ CV_SUCCESS = 0
 CV_TSTOP_RETURN = 1
 
 #: output times one ``step()`` of :class:`NativeCvodeStepper` passes before it returns to the
-#: solver's loop, which then checks the fluid mass (hisnet.run.solve._MassGuard, every 10 samples)
-#: and the progress: the loop's Python, some 10 us an output time, paid once for ten of them
-BATCH = 10
+#: solver's loop, which then writes them and checks the fluid mass (hisnet.run.solve._MassGuard,
+#: every as many samples) and the progress: the loop's Python, some 30 us a pass, paid once for
+#: fifty output times
+BATCH = 50
 
 #: user-data slots (an int64 array whose address CVODE hands to the callbacks)
 (
@@ -716,6 +717,8 @@ class NativeCvodeStepper(SegmentOutputs):
         if n == 0:
             return super().sample(ts)
         bt = self._batch_t[:n]
+        if len(ts) == n and ts[0] == bt[0] and ts[-1] == bt[-1]:  # the usual batch: its times, in order
+            return self._batch_y[:n]
         k = np.minimum(np.searchsorted(bt, ts), n - 1)
         hit = bt[k] == ts
         if hit.all():

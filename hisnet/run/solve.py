@@ -796,7 +796,8 @@ class _Rollback(Exception):
 class _MassGuard:
     """The fluid mass of every circuit (with what left through its reservoirs and flow sources),
     which the equations conserve exactly, and the existence of every node's pressure, checked on
-    CVODE's output every ``every`` samples and at each segment end.
+    CVODE's output every ``every`` samples (a direct run's batch, :data:`hisnet.run.native.BATCH`)
+    and at each segment end.
 
     Why: CVODE's modified Newton iteration keeps a Jacobian over many steps and judges convergence
     by the size of its corrections. Where a node's compliance collapses within a step (an
@@ -808,9 +809,13 @@ class _MassGuard:
     still rolls the segment back to the last sample that held the mass, and Radau takes over to its
     end."""
 
-    def __init__(self, system, rtol: float, kernel=None, every: int = 10):
+    def __init__(self, system, rtol: float, kernel=None, every: int = native.BATCH):
         self.system = system
-        self.pressures = system.pressures if kernel is None else kernel.pressures
+        if kernel is None:
+            self.pressures_exist = lambda y: bool(np.all(np.isfinite(system.pressures(y))))
+        else:
+            self.pressures_exist = lambda y: kernel.pressures_exist(np.ascontiguousarray(y, dtype=float))
+        self._mass, self._mass0 = system.mass_map() if system.n_p else (None, None)
         self.every = every
         self.tol = MASS_TOL  # not rtol's multiple: at rtol 0.1 that allowed 500 % (issue 13)
         self.m0 = None
@@ -821,14 +826,14 @@ class _MassGuard:
 
     def _total(self, y):
         """Each circuit's mass held plus the mass that left through its boundaries (kg)."""
-        return self.system.fluid_mass(y) + self.system.boundary_mass(y)
+        return self._mass @ y + self._mass0
 
     def _holds(self, y) -> bool:
         m = self._total(y)
         if self.m0 is None:
             self.m0 = m
-        drift = np.abs(m - self.m0) / np.abs(self.m0)
-        return bool(np.all(drift <= self.tol)) and bool(np.all(np.isfinite(self.pressures(y))))
+        drift = np.abs(m - self.m0)
+        return bool((drift <= self.tol * np.abs(self.m0)).all()) and self.pressures_exist(y)
 
     def start(self, t, y, filled):
         self.t_good, self.y_good, self.filled_good = t, np.array(y), filled

@@ -82,6 +82,10 @@ def test_the_cavitating_open_line_keeps_its_mass_in_every_node(line_run):
     src = system.index("boundary.end.m")
     assert np.abs(Y[:, src]).max() == 0.0
     assert stats.invariants["mass_error"] < 1e-10
+    M, c = system.mass_map()  # the run's guard: the same totals as one product
+    held = np.array([system.fluid_mass(y) + system.boundary_mass(y) for y in Y[::50]])
+    np.testing.assert_allclose(Y[::50] @ M.T + c, held, rtol=1e-14)
+    assert np.abs(Y[:, system.index("boundary.tank.line[0].m")]).max() > 0.0  # the reservoir's term is tested
 
 
 def test_the_cavity_collapse_gives_the_physical_spike(line_run):

@@ -192,6 +192,9 @@ def test_the_mass_guard_does_not_scale_with_rtol(half):
     m0 = half.fluid_mass(y)[0]
     lost[half.index("node.acc1.m")] -= 1e-5 * m0 / half.cap[half.node_names.index("acc1")]  # 1e-5 of the oil
     assert guard._holds(y) and not guard._holds(lost)
+    rng = np.random.default_rng(3)
+    z = y + rng.uniform(-0.2, 0.2, len(y)) * half.layout.typical_array()
+    assert guard._total(z) == pytest.approx(half.fluid_mass(z) + half.boundary_mass(z), rel=1e-14)
 
 
 def test_the_step_count_read_from_the_rhs_calls_is_cvodes_own():

@@ -88,22 +88,24 @@ def test_a_non_finite_rate_in_the_c_callback_fails_the_run_naming_the_state(half
 
 
 def test_a_failure_inside_a_batch_of_output_times_keeps_the_ones_before_it(half, monkeypatch):
-    """A step() passes native.BATCH output times; CVODE failing at the 25th (inside the third
-    batch) ends the run there with the 24 before it written, and CVODE's message."""
+    """A step() passes native.BATCH output times; CVODE failing in the middle of the second batch
+    ends the run there with the output times before it written, and CVODE's message."""
     lib = native._sundials()
     original, calls = lib.CVode, []
+    fail_at = native.BATCH + native.BATCH // 2
 
     def cvode(*args):
         calls.append(args[1])
-        return -3 if len(calls) == 25 else original(*args)  # -3: CV_ERR_FAILURE
+        return -3 if len(calls) == fail_at else original(*args)  # -3: CV_ERR_FAILURE
 
     monkeypatch.setattr(lib, "CVode", cvode)
     sc = half.circuit.scenario("roll_50kNm")
-    sc.end_time = 0.05
+    sc.end_time = 0.09  # one segment, before the pulse: 90 output times
     r = hisnet.simulate(half, sc, SolverOptions())
-    assert native.BATCH < 24 and r.solver["status"] == "failed"
+    assert r.solver["status"] == "failed"
     assert "CVODE returned CV_ERR_FAILURE" in r.solver["message"]
-    assert len(r.time) == 25 and r.time[-1] == pytest.approx(calls[23])  # the start, then 24 reached
+    assert len(r.time) == fail_at  # the start, then the fail_at - 1 reached
+    assert r.time[-1] == pytest.approx(calls[fail_at - 2])
     assert np.all(np.isfinite(r["body.roll"]))
 
 
