@@ -45,7 +45,9 @@ apart from a writable one: the kernel is compiled for each once, and neither is 
 ``CompiledRHS.jacobian`` is the grouped forward-difference Jacobian over ``system.jac_sparsity()``:
 the columns are coloured once (greedily, no two columns of a colour share a row), and one compiled
 call perturbs each colour's columns together, evaluates the kernel once per colour and fills the
-CSC data, with the step ``h_j = sqrt(eps)*max(|y_j|, typical_j)`` signed like ``y_j``.
+CSC data, with the step ``h_j = sqrt(eps)*max(|y_j|, typical_j)`` signed like ``y_j``. The body's
+acceleration rows, which read every strut, are left out of the colouring and filled from the
+differences of the strut forces (:func:`strut_resolved_rows`), whose rows join it instead.
 """
 
 from __future__ import annotations
