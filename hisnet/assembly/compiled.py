@@ -82,7 +82,7 @@ from hisnet.physics.components.accumulators import gas_volume
 from hisnet.physics.components.base import TwoPortFamily
 from hisnet.physics.components.pipes import friction_drop, resistive_flow, segment_acceleration, unsteady_friction_rate
 from hisnet.physics.components.valves import open_area, spool_acceleration, valve_flow
-from hisnet.physics.fluid import P_ATM, Fluid, fluid_properties
+from hisnet.physics.fluid import P_ATM, Fluid, fluid_enthalpy, fluid_properties
 from hisnet.physics.vehicle import Mechanics, end_stop_force, tyre_force
 
 FloatArray = np.ndarray
@@ -149,8 +149,6 @@ _F8 = np.dtype(np.float64)
     F_VG_STATIC,
     # scratch of the right-hand side
     W_P,
-    W_V,
-    W_DV,
     W_H,
     W_FLOW,
     W_CDA,
@@ -181,7 +179,7 @@ _F8 = np.dtype(np.float64)
     F_S_DENSE,  # the corners' deflections per DOF, S, row by row (the Jacobian's strut-resolved rows)
     W_FS0,  # the strut forces at the Jacobian's state
     _N_F,
-) = range(81)
+) = range(79)
 
 # Index parameters (ip).
 (
@@ -415,8 +413,6 @@ def _rhs_kernel(y, f_ext, q_src, zr, zrd, out, fp, ip):
     pp = 2 * n
     rho_ref = fc[C_RHO_REF]
     p_all = _fs(fp, ip, W_P)
-    v_all = _fs(fp, ip, W_V)
-    dv_all = _fs(fp, ip, W_DV)
     h_all = _fs(fp, ip, W_H)
     flows = _fs(fp, ip, W_FLOW)
 
@@ -426,7 +422,7 @@ def _rhs_kernel(y, f_ext, q_src, zr, zrd, out, fp, ip):
     for i in range(n_nodes - n_p):
         p_all[n_p + i] = p_fixed[i]
     for i in range(n_nodes):
-        v_all[i], dv_all[i], h_all[i] = fluid_properties(p_all[i], fl, True)
+        h_all[i] = fluid_enthalpy(p_all[i], fl)  # the edges read h; v and dv are the recovery's
 
     # -- edge flows (and the own states' rates of the two-port families) ------------------------
     _two_port_edges(y, p_all, h_all, flows, out, fp, ip)
@@ -1174,8 +1170,6 @@ def _pack(system) -> tuple[_Pack, _Pack]:
     n = system.n_states
     for slot, size in (
         (W_P, n_nodes),
-        (W_V, n_nodes),
-        (W_DV, n_nodes),
         (W_H, n_nodes),
         (W_FLOW, n_flow),
         (W_CDA, len(val["col"])),

@@ -151,20 +151,29 @@ def liquid_properties(p, c, need_h):
     if liquid == 0.0:  # constant bulk modulus
         x = -(p - c[FC_P_REF]) / c[FC_BETA0]
         v = np.exp(x) / c[FC_RHO0]
-        h = c[FC_BETA0_RHO] * -np.expm1(x) if need_h else 0.0 * x
+        h = liquid_enthalpy(p, c) if need_h else 0.0 * x
         return v, -v / (c[FC_BETA0] + c[FC_B1] * p), h
     b = c[FC_BETA0] + c[FC_B1] * p
     if liquid == 1.0:  # slope 1: a logarithmic enthalpy
         v = (b / c[FC_BR]) ** c[FC_NEG_INV_B1] / c[FC_RHO0]
-        h = c[FC_BR_RHO] * np.log1p(c[FC_B1] * (p - c[FC_P_REF]) / c[FC_BR]) if need_h else 0.0 * v
-        return v, -v / b, h
-    v = np.exp(np.log(b / c[FC_BR]) * c[FC_NEG_INV_B1]) / c[FC_RHO0]
-    if need_h:
-        x = np.log1p(c[FC_B1] * (p - c[FC_P_REF]) / c[FC_BR])  # log(b/b_r)
-        h = c[FC_BR_RHO] / c[FC_B1_M1] * np.expm1((1.0 + c[FC_NEG_INV_B1]) * x)
     else:
-        h = 0.0 * v
+        v = np.exp(np.log(b / c[FC_BR]) * c[FC_NEG_INV_B1]) / c[FC_RHO0]
+    h = liquid_enthalpy(p, c) if need_h else 0.0 * v
     return v, -v / b, h
+
+
+@law
+def liquid_enthalpy(p, c):
+    """The liquid's enthalpy at pressure ``p`` (J/kg, from the reference pressure; the closed
+    forms of :func:`liquid_properties`, which calls it): alone where only it is needed (the compiled
+    right-hand side's edges read h, not v)."""
+    liquid = c[FC_LIQUID]
+    if liquid == 0.0:
+        return c[FC_BETA0_RHO] * -np.expm1(-(p - c[FC_P_REF]) / c[FC_BETA0])
+    x = np.log1p(c[FC_B1] * (p - c[FC_P_REF]) / c[FC_BR])  # log(b/b_r)
+    if liquid == 1.0:
+        return c[FC_BR_RHO] * x
+    return c[FC_BR_RHO] / c[FC_B1_M1] * np.expm1((1.0 + c[FC_NEG_INV_B1]) * x)
 
 
 @law
@@ -198,6 +207,18 @@ def cavity_properties(p, c):
     dv = -k * uc / (2.0 * w)
     h = c[FC_CAV_H_REF] - k * (uc**3 / (12.0 * w) + 0.5 * (np.maximum(u, w) ** 2 - w * w))
     return v, dv, h
+
+
+@law
+def fluid_enthalpy(p, c):
+    """The fluid's enthalpy h (J/kg) at pressures ``p``: the third of :func:`fluid_properties`,
+    without the liquid's specific volume, which it does not need."""
+    h = liquid_enthalpy(p, c)
+    if c[FC_AIR] == 1.0:
+        h = h + gas_properties(p, c, True)[2]
+    if anywhere(p < c[FC_CAV_ONSET]):
+        return h + cavity_properties(p, c)[2]
+    return h + c[FC_CAV_H_REF]
 
 
 @law
