@@ -633,8 +633,9 @@ def _jacobian_kernel(f_ext, q_src, zr, zrd, need_f0, data, fp, ip):
         _rhs_kernel(y0, f_ext, q_src, zr, zrd, f0, fp, ip)
     elif resolve:
         _rhs_kernel(y0, f_ext, q_src, zr, zrd, fpert, fp, ip)  # for the strut forces at y0
-    for c in range(len(fs0)):
-        fs0[c] = f_strut[c]
+    if resolve:
+        for c in range(len(fs0)):
+            fs0[c] = f_strut[c]
     for j in range(len(y0)):
         yp[j] = y0[j]
     for g in range(len(grp_ptr) - 1):
@@ -1223,8 +1224,8 @@ class CompiledRHS:
         pattern.data[:] = 1.0
         #: the structural non-zeros of d(rhs)/dy (csc, sorted indices): the order of jacobian_data
         self.jac_pattern = pattern
-        resolved = strut_resolved_rows(system, pattern)
         strut = sp.csc_matrix(system.strut_sparsity())
+        resolved = strut_resolved_rows(system, pattern, strut)
         colouring = pattern
         if resolved:  # the body's rows leave the colouring; the strut forces they read join it
             keep = np.ones(system.n_states)
@@ -1347,7 +1348,7 @@ class CompiledRHS:
         if not out_data.flags.c_contiguous:
             raise ValueError("out_data must be contiguous")
         self._jac_fn(f_ext, q_src, zr, zrd, need_f0, out_data, self._fp, self._ip)
-        self.jacobian_calls = self.n_groups + int(need_f0 or self.calls_per_jacobian > self.n_groups)
+        self.jacobian_calls = self.n_groups + 1 if need_f0 else self.calls_per_jacobian  # y0's call has the struts
         return out_data
 
     def ordered(self, perm) -> OrderedRHS:
@@ -1404,14 +1405,15 @@ class OrderedRHS:
         b.jacobian_calls = b.calls_per_jacobian
 
 
-def strut_resolved_rows(system, pattern) -> dict[int, int]:
+def strut_resolved_rows(system, pattern, strut=None) -> dict[int, int]:
     """The acceleration rows of the body's DOFs (row: DOF) whose Jacobian the compiled kernel takes
     from the strut forces' differences: ``-S^T f_strut / m`` (and the roll's gravity on the roll),
     each of those rows reading every strut and so every chamber. Out of the colouring, they no
     longer set the number of colours to their own width (the half car's 20 states, the full car's
-    38). A row whose pattern holds a state the struts do not read stays differenced directly."""
+    38). A row whose pattern holds a state the struts do not read stays differenced directly
+    (``strut``: :meth:`hisnet.assembly.system.System.strut_sparsity`, when the caller has it)."""
     mech = system.mech
-    strut = sp.csr_matrix(system.strut_sparsity())
+    strut = sp.csr_matrix(system.strut_sparsity() if strut is None else strut)
     rows = sp.csr_matrix(pattern)
     S = np.asarray(mech.S)
     out = {}

@@ -470,9 +470,13 @@ class SegmentOutputs:
 
     def _reached(self, t, y, target) -> None:
         """A ``step()`` to ``target`` returned at time ``t`` with the state ``y`` (system order)."""
-        self.t, self.y = float(t), y
-        if self.t >= target:
+        if t >= target:
             self._next += 1
+        self._set(float(t), y)
+
+    def _set(self, t, y) -> None:
+        """The time and state (system order) a ``step()`` ends at."""
+        self.t, self.y = t, y
         if self.t >= self.t_bound:
             self.status = "finished"
 
@@ -687,11 +691,6 @@ class NativeCvodeStepper(SegmentOutputs):
         self._set(float(bt[j - 1]), by[j - 1].copy())
         return None
 
-    def _set(self, t, y) -> None:
-        self.t, self.y = t, y
-        if self.t >= self.t_bound:
-            self.status = "finished"
-
     def _report(self, flag, t=None, y=None):
         """The end of a batch that :meth:`step` deferred: CVODE's failure (its message), the
         non-finite state ``y`` at ``t`` (the state the solver then fails on), or an interrupt."""
@@ -717,12 +716,8 @@ class NativeCvodeStepper(SegmentOutputs):
         if n == 0:
             return super().sample(ts)
         bt = self._batch_t[:n]
-        if len(ts) == n and ts[0] == bt[0] and ts[-1] == bt[-1]:  # the usual batch: its times, in order
-            return self._batch_y[:n]
         k = np.minimum(np.searchsorted(bt, ts), n - 1)
         hit = bt[k] == ts
-        if hit.all():
-            return self._batch_y[k]
         out = np.empty((len(ts), len(self.y)))
         out[hit] = self._batch_y[k[hit]]
         out[~hit] = super().sample(ts[~hit])
