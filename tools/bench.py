@@ -6,12 +6,14 @@
 
 For each case (circuit, scenario) it times, as the median of ``--repeats`` runs after a warm-up:
 
-* ``hisnet``: the default settings (CVODE's BDF held to order 2, band LU of the reordered states,
-  the compiled right-hand side and its grouped finite-difference Jacobian called from C where a
-  segment's inputs are constant (:mod:`hisnet.run.native`), rtol 1e-4);
+* ``hisnet``: the default settings (CVODE's BDF held to order 2, the sparse LU of
+  :mod:`hisnet.run.sparselu`, the compiled right-hand side and its grouped finite-difference
+  Jacobian called from C where a segment's inputs are constant (:mod:`hisnet.run.native`), rtol 1e-4);
 * the same at a tight tolerance (``--tight-rtol``, 1e-6);
 * the same through scikit-sundae's Python callbacks (``callbacks: python``), what the direct calls
   buy;
+* the same with CVODE's band LU of the reordered states (``linear_solver: band``), what the sparse
+  LU buys;
 * one remedy taken away at a time: the numpy right-hand side; scipy's Radau (the previous default)
   with the compiled and with the numpy right-hand side; scipy's BDF with the structural sparsity
   (the design card's integrator, ``--bdf-cases`` only: it takes a minute);
@@ -292,9 +294,10 @@ def bench_case(name, circuit_path, scenario_name, args):
     rows = []
     tight = SolverOptions(rtol=args.tight_rtol, atol_scale=args.tight_rtol)
     variants = [
-        ("hisnet: CVODE BDF2, band LU, numba rhs (default)", SolverOptions(), args.repeats),
+        ("hisnet: CVODE BDF2, sparse LU, numba rhs (default)", SolverOptions(), args.repeats),
         (f"hisnet default at rtol {args.tight_rtol:g}", tight, args.repeats),
         ("the default through scikit-sundae's Python callbacks", SolverOptions(callbacks="python"), args.repeats),
+        ("the default with CVODE's band LU", SolverOptions(linear_solver="band"), args.repeats),
         ("CVODE BDF2, band LU, numpy rhs", SolverOptions(backend="numpy"), args.slow_repeats),
         ("CVODE BDF2, dense LU, numba rhs", SolverOptions(linear_solver="dense"), args.slow_repeats),
         ("scipy Radau, sparse FD Jacobian, numba rhs", SolverOptions(method="Radau"), args.slow_repeats),
@@ -308,7 +311,7 @@ def bench_case(name, circuit_path, scenario_name, args):
     if args.quick:
         variants = variants[:1]
     elif overrides or args.defaults_only:
-        variants = variants[:3]
+        variants = variants[:4]
     elif name not in args.bdf_cases.split(","):
         variants = variants[:-1]
     for label, opts, repeats in variants:
@@ -492,7 +495,7 @@ def scaling_section(seg, size, end_time, repeats, plot, out: Path, command: str,
         "",
         f"Each run is the circuit's roll pulse (the paper's shape: 0.01 s from t = 0.1 s) to t = {end_time:g} s "
         "(`--scaling-end-time`; 0.5 s holds the pulse and the first roll peak), at the default settings "
-        f"(CVODE BDF2, band LU, numba rhs, rtol 1e-4); wall time is the median of {repeats} run(s). "
+        f"(CVODE BDF2, sparse LU, numba rhs, rtol 1e-4); wall time is the median of {repeats} run(s). "
         "`wall / (step * state)` is the cost of a step per state, which stays level when the work per step "
         "grows linearly with the size.",
         "",
@@ -548,10 +551,9 @@ def scaling_section(seg, size, end_time, repeats, plot, out: Path, command: str,
                 "(counted from an untimed run sampled every 0.1 ms), not the number of states: each opening and "
                 "closing of a damper spool is a fast event the solver resolves. The cost of a step per state, "
                 + ", ".join(f"{1e6 * r['wall'] / (r['steps'] * r['states']):.2f}" for r in size)
-                + " us, follows the band LU's width (its work per step grows as states x half-bandwidth; "
-                "CVODE sees half-bandwidths "
+                + " us (the Jacobian's half-bandwidths in CVODE's band order: "
                 + ", ".join(str(r.get("bandwidth", "?")) for r in size)
-                + " for these circuits).",
+                + ").",
             ]
         lines.append("")
     return lines

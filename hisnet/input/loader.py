@@ -85,7 +85,8 @@ SOLVER_PARAMS = (
     Param(
         "linear_solver",
         "choice",
-        "CVODE's linear solver: `band` (states reordered to a narrow band; `auto` is band) or `dense`",
+        "CVODE's linear solver: `auto` (a sparse LU in a fill-reducing order where CVODE is driven from C, "
+        "else `band`), `band` (states reordered to a narrow band) or `dense`",
         default="auto",
         choices=("auto", "band", "dense"),
     ),

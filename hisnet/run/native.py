@@ -20,6 +20,16 @@ compiled kernel and the band solver are in use; any other segment, or a machine 
 libraries cannot be found or their layout is not the one expected (:func:`available` says why),
 keeps scikit-sundae.
 
+The linear solver here is, by default (``linear_solver: auto``), the sparse LU of
+:mod:`hisnet.run.sparselu` rather than CVODE's band LU: CVODE forms its Newton matrix in a
+SUNDIALS sparse matrix (CSC) and a band solver object is handed the LU's callbacks (its content
+pointer and its setup, solve and housekeeping operations replaced, :meth:`NativeCvodeStepper._hand_over`;
+SUNDIALS has no constructor for a solver written outside it that ctypes could reach). Measured
+with ``linear_solver`` ``auto`` against ``band``, medians of 11 to 21 alternating runs of
+``integrate_scenario`` on one machine: full car ``roll_100kNm`` 0.99 s against 1.34 s (the same
+accuracy: 18,935 steps against 18,972), half car ``roll_50kNm`` 0.138 s against 0.145 s, full car
+air-free 0.471 s against 0.656 s, and 2 s of the class C ride 2.71 s against 3.60 s.
+
 The callbacks read CVODE's vectors through the serial N_Vector's layout (its content pointer, then
 the data pointer after the length and ownership flag: SUNDIALS 6 and 7), which :func:`available`
 checks against ``N_VGetArrayPointer`` before any run. A non-finite rate makes the right-hand side
@@ -83,8 +93,28 @@ BATCH = 50
     U_N_ROAD_I,
     U_ROAD_F,
     U_N_ROAD_F,
+    # the sparse LU (hisnet.run.sparselu) when it is CVODE's linear solver: the SUNDIALS sparse
+    # matrix's index values and pointers (int32, restored at each Jacobian: SUNMatZero clears
+    # them), their values to restore, each pattern entry's place in the matrix's data, the LU's
+    # index arrays (one int64 array, LU_* offsets at its head), its filled storage and scratch
+    U_SP_IV,
+    U_SP_IP,
+    U_SP_IV0,
+    U_SP_IP0,
+    U_SP_NNZ,
+    U_SP_POS,
+    U_LU_I,
+    U_LU_A,
+    U_N_LU_A,
+    U_LU_Z,
     U_SIZE,
-) = range(31)
+) = range(41)
+
+#: the index arrays of hisnet.run.sparselu.plan that the callbacks read, in their order in U_LU_I
+LU_ARRAYS = ("src", "diag", "dsrc", "lp", "lpos", "up", "upos", "upd", "lfrom", "order", "lrp", "lcol", "ucol")
+(LU_SRC, LU_DIAG, LU_DSRC, LU_LP, LU_LPOS, LU_UP, LU_UPOS, LU_UPD, LU_LFROM, LU_ORDER, LU_LRP, LU_LCOL, LU_UCOL) = (
+    range(13)
+)
 
 
 class NativeUnavailable(RuntimeError):
@@ -126,8 +156,10 @@ class _Sundials:
         self.index = idx
         d = _lib_dir()
         libs = [ctypes.CDLL(_find(d, s)) for s in ("sundials_core", "sundials_nvecserial", "sundials_sunmatrixband")]
-        libs += [ctypes.CDLL(_find(d, s)) for s in ("sundials_sunlinsolband", "sundials_cvode")]
-        core, nvec, mat, ls, cv = libs
+        libs += [
+            ctypes.CDLL(_find(d, s)) for s in ("sundials_sunlinsolband", "sundials_cvode", "sundials_sunmatrixsparse")
+        ]
+        core, nvec, mat, ls, cv, smat = libs
         P, I, D, L = ctypes.c_void_p, ctypes.c_int, ctypes.c_double, ctypes.c_long
         PL = ctypes.POINTER(ctypes.c_long)
 
@@ -135,6 +167,17 @@ class _Sundials:
             f = getattr(lib, name)
             f.restype, f.argtypes = res, list(args)
             setattr(self, name, f)
+
+        fn(smat, "SUNSparseMatrix", P, idx, idx, idx, I, P)
+        fn(smat, "SUNSparseMatrix_Data", ctypes.POINTER(D), P)
+        fn(smat, "SUNSparseMatrix_IndexValues", ctypes.POINTER(idx), P)
+        fn(smat, "SUNSparseMatrix_IndexPointers", ctypes.POINTER(idx), P)
+        # the band solver's operations, by address: a band solver's operations table is found by
+        # them, and its setup and solve replaced by the sparse LU's (see NativeCvodeStepper)
+        self.band_ops = {
+            op: ctypes.cast(getattr(ls, f"SUNLinSol{op}_Band"), ctypes.c_void_p).value
+            for op in ("GetType", "GetID", "Initialize", "Setup", "Solve", "LastFlag", "Space", "Free")
+        }
 
         fn(core, "SUNContext_Create", I, I, ctypes.POINTER(P))
         fn(core, "SUNContext_Free", I, ctypes.POINTER(P))
@@ -207,6 +250,8 @@ from numba.extending import intrinsic
 
 from {kernel} import _jacobian_kernel, _rhs_ordered
 
+from hisnet.run import sparselu
+
 {slots}
 
 
@@ -226,6 +271,9 @@ def _pointer_to(dtype):
 
 _f64p = _pointer_to(types.float64)
 _i64p = _pointer_to(types.int64)
+_i32p = _pointer_to(types.int32)
+_lu_factor = njit(cache=True)(sparselu.factor)
+_lu_solve = njit(cache=True)(sparselu.solve)
 
 
 @intrinsic
@@ -349,12 +397,29 @@ def jac_cb(t, y, fy, jm, ud, tmp1, tmp2, tmp3):
         _f(u, U_FP, u[U_N_FP]),
         carray(_i64p(u[U_IP]), u[U_N_IP]),
     )
+    finite = True
+    if u[U_LU_I] != 0:  # the sparse matrix of the sparse LU: its structure restored, then the values
+        sn = u[U_SP_NNZ]
+        iv = carray(_i32p(u[U_SP_IV]), sn)
+        iv0 = carray(_i32p(u[U_SP_IV0]), sn)
+        ip = carray(_i32p(u[U_SP_IP]), n + 1)
+        ip0 = carray(_i32p(u[U_SP_IP0]), n + 1)
+        for e in range(sn):
+            iv[e] = iv0[e]
+        for e in range(n + 1):
+            ip[e] = ip0[e]
+        values = _f(u, U_BAND, sn)
+        pos = carray(_i64p(u[U_SP_POS]), nnz)
+        for e in range(nnz):
+            values[pos[e]] = data[e]
+            if not math.isfinite(data[e]):
+                finite = False
+        return 0 if finite else 1
     ldim = u[U_LDIM]
     smu = u[U_SMU]
     band = _f(u, U_BAND, ldim * n)
     rows = carray(_i64p(u[U_ROWS]), nnz)
     cols = carray(_i64p(u[U_COLS]), nnz)
-    finite = True
     for e in range(nnz):
         i = rows[e]
         j = cols[e]
@@ -362,6 +427,92 @@ def jac_cb(t, y, fy, jm, ud, tmp1, tmp2, tmp3):
         if not math.isfinite(data[e]):
             finite = False
     return 0 if finite else 1
+
+
+@njit(inline="always", cache=True)
+def _user(ls):
+    """The user data of a sparse-LU linear solver ``ls``: its content pointer, set to it."""
+    return carray(_i64p(carray(_i64p(_addr(ls)), 1)[0]), U_SIZE)
+
+
+@njit(inline="always", cache=True)
+def _lu(u, k):
+    """Index array ``k`` (LU_*) of the sparse LU."""
+    head = carray(_i64p(u[U_LU_I]), k + 2)
+    return carray(_i64p(u[U_LU_I] + 8 * head[k]), head[k + 1] - head[k])
+
+
+@cfunc(types.int32(types.voidptr), nopython=True, cache=True)
+def lu_none_cb(ls):
+    """SUNLinSolInitialize, SUNLinSolFree (the solver is freed as a band solver, see close())."""
+    return 0
+
+
+@cfunc(types.int32(types.voidptr), nopython=True, cache=True)
+def lu_lastflag_cb(ls):
+    return 0
+
+
+@cfunc(types.int32(types.voidptr, types.voidptr, types.voidptr), nopython=True, cache=True)
+def lu_space_cb(ls, lenrw, leniw):
+    u = _user(ls)
+    carray(_i64p(_addr(lenrw)), 1)[0] = u[U_N_LU_A] + u[U_N]
+    carray(_i64p(_addr(leniw)), 1)[0] = 0
+    return 0
+
+
+@cfunc(types.int32(types.voidptr, types.voidptr), nopython=True, cache=True)
+def lu_setup_cb(ls, mat):
+    """SUNLinSolSetup: the sparse LU of CVODE's M = I - gamma*J (its data, the plan's structure);
+    1 (recoverable: CVODE retries with a smaller step) when a pivot is too small."""
+    u = _user(ls)
+    n = u[U_N]
+    work = _f(u, U_LU_A, u[U_N_LU_A])
+    nl = len(_lu(u, LU_LFROM))
+    nu = len(_lu(u, LU_UPOS))
+    return _lu_factor(
+        _f(u, U_BAND, u[U_SP_NNZ]),
+        work[: u[U_N_LU_A] - nl - nu - n],
+        _lu(u, LU_SRC),
+        _lu(u, LU_DIAG),
+        _lu(u, LU_DSRC),
+        _lu(u, LU_LP),
+        _lu(u, LU_LPOS),
+        _lu(u, LU_UP),
+        _lu(u, LU_UPOS),
+        _lu(u, LU_UPD),
+        work[u[U_N_LU_A] - nl - nu - n : u[U_N_LU_A] - nu - n],
+        _lu(u, LU_LFROM),
+        work[u[U_N_LU_A] - nu - n : u[U_N_LU_A] - n],
+        work[u[U_N_LU_A] - n :],
+    )
+
+
+LU_SOLVE_SIG = types.int32(types.voidptr, types.voidptr, types.voidptr, types.voidptr, types.float64)
+
+
+@cfunc(LU_SOLVE_SIG, nopython=True, cache=True)
+def lu_solve_cb(ls, mat, x, b, tol):
+    """SUNLinSolSolve: x = M^-1 b from the last setup's factors."""
+    u = _user(ls)
+    n = u[U_N]
+    work = _f(u, U_LU_A, u[U_N_LU_A])
+    nl = len(_lu(u, LU_LFROM))
+    nu = len(_lu(u, LU_UPOS))
+    _lu_solve(
+        work[u[U_N_LU_A] - nl - nu - n : u[U_N_LU_A] - nu - n],
+        work[u[U_N_LU_A] - nu - n : u[U_N_LU_A] - n],
+        work[u[U_N_LU_A] - n :],
+        _vec(u, b),
+        _vec(u, x),
+        _f(u, U_LU_Z, n),
+        _lu(u, LU_ORDER),
+        _lu(u, LU_LRP),
+        _lu(u, LU_LCOL),
+        _lu(u, LU_UP),
+        _lu(u, LU_UCOL),
+    )
+    return 0
 '''
 
 
@@ -377,7 +528,9 @@ def _callbacks():
 
     compiled._jit()  # the kernel module imported, its functions made dispatchers
     kernel = compiled.kernel_file()
-    slots = "\n".join(f"{k} = {v}" for k, v in sorted(globals().items()) if k.startswith("U_") and isinstance(v, int))
+    slots = "\n".join(
+        f"{k} = {v}" for k, v in sorted(globals().items()) if k.startswith(("U_", "LU_")) and isinstance(v, int)
+    )
     text = _CALLBACKS_SOURCE.format(kernel=kernel.stem, slots=slots)
     key = hashlib.sha256(text.encode()).hexdigest()[:12]
     path = kernel.with_name(f"{kernel.stem}_cvode_{key}.py")
@@ -392,7 +545,7 @@ def _callbacks():
         module = importlib.util.module_from_spec(spec)
         sys.modules[name] = module
         spec.loader.exec_module(module)
-    return module.rhs_cb, module.jac_cb
+    return module
 
 
 def pack_road(scenario, corners) -> tuple[np.ndarray, np.ndarray] | None:
@@ -447,6 +600,13 @@ def available() -> str | None:
     return None
 
 
+def sparse_lu() -> bool:
+    """Whether the sparse LU (:mod:`hisnet.run.sparselu`) can be CVODE's linear solver here: its
+    callbacks read the sparse matrix's indices as 32-bit integers, SUNDIALS' index type in
+    scikit-sundae's build."""
+    return _sundials().index is ctypes.c_int32
+
+
 def _address(a: np.ndarray) -> int:
     return int(a.ctypes.data)
 
@@ -499,7 +659,8 @@ class SegmentOutputs:
 
 
 class NativeCvodeStepper(SegmentOutputs):
-    """CVODE's BDF with the band solver over one segment whose inputs are constant: the interface
+    """CVODE's BDF with the band solver, or the sparse LU of the plan ``lu``
+    (:func:`hisnet.run.sparselu.plan`, in CVODE's order), over one segment whose inputs are constant: the interface
     of :class:`hisnet.run.solve._CvodeStepper` (``step``, ``sample``, ``t``, ``y``, ``status``,
     ``steps``, ``nfev``, ``njev``, ``nlu``), with ``ordered`` an
     :class:`hisnet.assembly.compiled.OrderedRHS` (its ``perm`` is CVODE's order) and ``inputs``
@@ -508,9 +669,12 @@ class NativeCvodeStepper(SegmentOutputs):
     step fails, ``bad`` (a dict, the solver's record of the earliest non-finite rate) gets that
     rate's time, state and rates, as scikit-sundae's Python callback would have written them."""
 
-    def __init__(self, ordered, inputs, t0, y0, t_bound, opts, atol, lower, upper, max_step, grid, bad=None, road=None):
+    def __init__(
+        self, ordered, inputs, t0, y0, t_bound, opts, atol, lower, upper, max_step, grid, bad=None, road=None, lu=None
+    ):
         lib = _sundials()
-        rhs_cb, jac_cb = _callbacks()
+        cbs = _callbacks()
+        rhs_cb, jac_cb = cbs.rhs_cb, cbs.jac_cb
         self._lib = lib
         base = ordered.base
         n = base.n_states
@@ -542,18 +706,23 @@ class NativeCvodeStepper(SegmentOutputs):
         self._ctx = ctypes.c_void_p()
         self._mem = ctypes.c_void_p()
         self._vectors = []
-        self._A = self._LS = None
+        self.linear_solver = "band" if lu is None else "sparse"
+        self._A = self._LS = self._A_band = None
+        self._ls_restore = None  # the band solver's content and operations, while the sparse LU holds them
         if lib.SUNContext_Create(0, ctypes.byref(self._ctx)) != 0:
             raise RuntimeError("SUNContext_Create failed")
         lib.SUNContext_ClearErrHandlers(self._ctx)  # failures come back as return flags
         self._y = self._vector(np.asarray(y0, dtype=float)[perm])
         tol = self._vector(np.asarray(atol, dtype=float)[perm])
         self._out = self._vector(np.zeros(n))
-        self._A = lib.SUNBandMatrix(n, upper, lower, self._ctx)
-        self._LS = lib.SUNLinSol_Band(self._y, self._A, self._ctx)
-        if not (self._A and self._LS):
-            raise RuntimeError("SUNDIALS could not create the band matrix or its solver")
-        band = ctypes.cast(lib.SUNBandMatrix_Data(self._A), ctypes.c_void_p).value
+        if lu is None:
+            self._A = lib.SUNBandMatrix(n, upper, lower, self._ctx)
+            self._LS = lib.SUNLinSol_Band(self._y, self._A, self._ctx)
+            if not (self._A and self._LS):
+                raise RuntimeError("SUNDIALS could not create the band matrix or its solver")
+            band = ctypes.cast(lib.SUNBandMatrix_Data(self._A), ctypes.c_void_p).value
+        else:
+            band = self._sparse_matrix(lu, keep)
         u = np.zeros(U_SIZE, dtype=np.int64)
         u[U_N], u[U_DATA_OFF] = n, lib.data_offset
         for slot, key in (
@@ -577,14 +746,30 @@ class NativeCvodeStepper(SegmentOutputs):
         u[U_N_FEXT], u[U_N_QSRC], u[U_N_ROAD] = len(keep["f_ext"]), len(keep["q_src"]), len(keep["zr"])
         u[U_N_FP], u[U_N_IP] = len(base._fp), len(base._ip)
         u[U_N_ROAD_I], u[U_N_ROAD_F] = (0, 0) if road is None else (len(road[0]), len(road[1]))
-        u[U_BAND], u[U_LDIM], u[U_SMU] = (
-            band,
-            lib.SUNBandMatrix_LDim(self._A),
-            lib.SUNBandMatrix_StoredUpperBandwidth(self._A),
-        )
+        if lu is None:
+            u[U_BAND], u[U_LDIM], u[U_SMU] = (
+                band,
+                lib.SUNBandMatrix_LDim(self._A),
+                lib.SUNBandMatrix_StoredUpperBandwidth(self._A),
+            )
+        else:
+            u[U_BAND] = band
+            u[U_SP_IV], u[U_SP_IP], u[U_SP_NNZ] = self._sparse_index
+            for slot, key in (
+                (U_SP_IV0, "sp_iv0"),
+                (U_SP_IP0, "sp_ip0"),
+                (U_SP_POS, "sp_pos"),
+                (U_LU_I, "lu_i"),
+                (U_LU_A, "lu_a"),
+                (U_LU_Z, "lu_z"),
+            ):
+                u[slot] = _address(keep[key])
+            u[U_N_LU_A] = len(keep["lu_a"])
         u[U_NNZ] = base.jac_pattern.nnz
         u[U_Y0], u[U_F0] = _address(base._y0), _address(base._f0)
         keep["u"] = u
+        if lu is not None:
+            self._hand_over(cbs, u)
         mem = lib.CVodeCreate(CV_BDF, self._ctx)
         if not mem:
             raise RuntimeError("CVodeCreate failed")
@@ -611,6 +796,76 @@ class NativeCvodeStepper(SegmentOutputs):
         self._batch_y = np.empty((BATCH, n))
         self._batch_n = 0
         self._pending = None  # what stopped the last batch early: a failed CVode's flag, or a non-finite state
+
+    def _sparse_matrix(self, lu, keep) -> int:
+        """The SUNDIALS sparse matrix (CSC) that CVODE forms M = I - gamma*J in, on the structure
+        of the sparse LU's plan ``lu`` (:func:`hisnet.run.sparselu.plan`), and the band solver
+        whose operations the LU takes over (:meth:`_hand_over`); the address of its values."""
+        lib, n = self._lib, len(self._perm)
+        itype = np.dtype(self._lib.index)
+        nnz = len(lu["csc_indices"])
+        self._A = lib.SUNSparseMatrix(n, n, nnz, 0, self._ctx)  # 0: CSC_MAT
+        self._A_band = lib.SUNBandMatrix(n, 0, 0, self._ctx)  # the band solver is made for one
+        self._LS = lib.SUNLinSol_Band(self._y, self._A_band, self._ctx)
+        if not (self._A and self._A_band and self._LS):
+            raise RuntimeError("SUNDIALS could not create the sparse matrix or the linear solver")
+        iv = lib.SUNSparseMatrix_IndexValues(self._A)
+        ip = lib.SUNSparseMatrix_IndexPointers(self._A)
+        keep["sp_iv0"] = lu["csc_indices"].astype(itype)
+        keep["sp_ip0"] = lu["csc_indptr"].astype(itype)
+        np.ctypeslib.as_array(iv, shape=(nnz,))[:] = keep["sp_iv0"]
+        np.ctypeslib.as_array(ip, shape=(n + 1,))[:] = keep["sp_ip0"]
+        keep["sp_pos"] = lu["pos"]
+        heads = [len(LU_ARRAYS) + 1]
+        for name in LU_ARRAYS:
+            heads.append(heads[-1] + len(lu[name]))
+        keep["lu_i"] = np.concatenate([np.array(heads, dtype=np.int64)] + [lu[name] for name in LU_ARRAYS])
+        # the filled storage, then L's and U's values row by row and the pivots' inverses
+        keep["lu_a"] = np.zeros(int(lu["n_fill"][0]) + len(lu["lfrom"]) + len(lu["upos"]) + n)
+        keep["lu_z"] = np.zeros(n)
+        self._sparse_index = (ctypes.cast(iv, ctypes.c_void_p).value, ctypes.cast(ip, ctypes.c_void_p).value, nnz)
+        return ctypes.cast(lib.SUNSparseMatrix_Data(self._A), ctypes.c_void_p).value
+
+    def _hand_over(self, cbs, u) -> None:
+        """The band solver made by :meth:`_sparse_matrix` turned into the sparse LU: its content
+        pointer set to the user data ``u`` and its initialize, setup, solve, last-flag, space and
+        free operations to the LU's callbacks (the operations table found by the band solver's own
+        functions' addresses, SUNDIALS' layout whatever its version); :meth:`close` restores both
+        before freeing it."""
+        content = ctypes.c_void_p.from_address(self._LS)  # the solver's first field
+        table = self._ops_table()
+        ours = dict(
+            Initialize=cbs.lu_none_cb,
+            Setup=cbs.lu_setup_cb,
+            Solve=cbs.lu_solve_cb,
+            LastFlag=cbs.lu_lastflag_cb,
+            Space=cbs.lu_space_cb,
+            Free=cbs.lu_none_cb,
+        )
+        where = {}
+        for k in range(16):
+            for op, addr in self._lib.band_ops.items():
+                if table[k] == addr:
+                    where[op] = k
+        if not set(ours) <= set(where):
+            raise NativeUnavailable("the band solver's operations table is not the one the sparse LU expects")
+        self._ls_restore = (content.value, table, {k: table[k] for k in where.values()})
+        for op, cb in ours.items():
+            table[where[op]] = cb.address
+        content.value = _address(u)
+
+    def _ops_table(self):
+        """The linear solver's operations table (16 pointers): the pointer among its first fields
+        after the content (SUNDIALS 7.9 has ``content, python, ops, sunctx``; earlier ones
+        ``content, ops, sunctx``) to a table holding the band solver's setup."""
+        setup = self._lib.band_ops["Setup"]
+        for field in (1, 2, 3):
+            ops = ctypes.c_void_p.from_address(self._LS + 8 * field).value
+            if ops:
+                table = (ctypes.c_void_p * 16).from_address(ops)
+                if setup in table[:]:
+                    return table
+        raise NativeUnavailable("the band solver's operations table was not found")
 
     def _vector(self, values: np.ndarray):
         v = self._lib.N_VNew_Serial(len(values), self._ctx)
@@ -737,13 +992,20 @@ class NativeCvodeStepper(SegmentOutputs):
         if self._mem:
             lib.CVodeFree(ctypes.byref(self._mem))
         if self._LS:
+            if self._ls_restore is not None:  # the band solver's own content and operations back
+                content, table, slots = self._ls_restore
+                for k, addr in slots.items():
+                    table[k] = addr
+                ctypes.c_void_p.from_address(self._LS).value = content
+                self._ls_restore = None
             lib.SUNLinSolFree(self._LS)
-        if self._A:
-            lib.SUNMatDestroy(self._A)
+        for m in (self._A, self._A_band):
+            if m:
+                lib.SUNMatDestroy(m)
         for v in self._vectors:
             lib.N_VDestroy(v)
         self._vectors = []
-        self._LS = self._A = None
+        self._LS = self._A = self._A_band = None
         if self._ctx:
             lib.SUNContext_Free(ctypes.byref(self._ctx))
         self._lib = None

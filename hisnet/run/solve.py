@@ -12,8 +12,9 @@ of tens of microseconds for the whole run (half car, 3 s: 85,300 steps with scip
 order 5 77,900 steps, at order 2 9,100). BDF2 is A-stable and L-stable, so it steps over those
 modes once they have decayed. CVODE's steps are cheap (compiled, a Newton matrix kept over many
 steps); the states are handed to it in an order that makes the Jacobian a narrow band
-(:func:`band_order`), so its band LU works on half-bandwidths of 15/17 (half car), 34/37 (full car)
-and 52/52 (three axles) instead of the full matrix. With
+(:func:`band_order`), so its band LU works on half-bandwidths of 15/17 (half car), 35/37 (full car)
+and 52/52 (three axles) instead of the full matrix; where CVODE is driven from C, a sparse LU in a
+minimum-degree order (:mod:`hisnet.run.sparselu`) does less again and is the default. With
 the compiled right-hand side (:mod:`hisnet.assembly.compiled`, numba) the Jacobian is a grouped finite
 difference inside one compiled call; where a segment's inputs are constant, CVODE calls both from C
 (:mod:`hisnet.run.native`), with no Python in a step. Radau IIA (order 5, A- and L-stable) stays available and
@@ -83,8 +84,10 @@ class SolverOptions:
     ``max_order`` bounds CVODE's BDF order (2: A-stable, see the module docstring); ``backend``
     picks the right-hand side (``numba``: the compiled kernel of :mod:`hisnet.assembly.compiled`, ``numpy``:
     :meth:`hisnet.assembly.system.System.rhs`, ``auto``: numba where it is installed and covers the
-    circuit); ``linear_solver`` CVODE's (``band``, the default: LU of a band after reordering the
-    states, see :func:`band_order`; ``dense``). ``steps_per_cycle`` bounds CVODE's step to that
+    circuit); ``linear_solver`` CVODE's (``auto``, the default: the sparse LU of
+    :mod:`hisnet.run.sparselu` where CVODE is driven from C, :mod:`hisnet.run.native`, else
+    ``band``; ``band``: LU of a band after reordering the states, see :func:`band_order`;
+    ``dense``). ``steps_per_cycle`` bounds CVODE's step to that
     fraction of the period of the vehicle's fastest mechanical mode (:func:`cycle_step`; 0: no
     bound besides ``max_step``).
     """
@@ -488,7 +491,7 @@ def band_order(pattern, tries: int = BAND_TRIES) -> np.ndarray:
     reverse Cuthill-McKee orders of the pattern's graph started from the given order and from
     ``tries`` seeded shuffles of it (RCM's result depends on the order it meets ties in). The
     spectral order wins on the shipped cars: half-bandwidths 15/17 of 152 states on the half car
-    (RCM 15/19), 34/37 of 346 on the full car (52/64) and 52/52 of 538 on the three-axle car
+    (RCM 15/19), 35/37 of 346 on the full car (52/64) and 52/52 of 538 on the three-axle car
     (94/109): a hub (the body) joined to long chains (the lines) is what RCM's level sets widen on
     (``tests/unit/test_cvode.py``)."""
     from scipy.sparse.csgraph import reverse_cuthill_mckee
@@ -903,7 +906,8 @@ def _cvode_stepper(system, kernel, inp, fun, bad, ta, y, tb, opts, atol, pattern
         if (inp.flat or road is not None) and native.available() is None:
             lower, upper = half_bandwidths(cv_pattern, np.arange(n))
             inputs = (inp.f_ext, inp.q_src, None)
-            args = (ordered, inputs, ta, y, tb, opts, atol, lower, upper, max_step, grid, bad, road)
+            lu = _lu_plan(system, ordered) if opts.linear_solver == "auto" and native.sparse_lu() else None
+            args = (ordered, inputs, ta, y, tb, opts, atol, lower, upper, max_step, grid, bad, road, lu)
             return native.NativeCvodeStepper(*args)
 
     def rhs_into(tt, ycv, out):
@@ -916,6 +920,18 @@ def _cvode_stepper(system, kernel, inp, fun, bad, ta, y, tb, opts, atol, pattern
 
     stepper = _CvodeStepper(rhs_into, jac_into, ta, y, tb, opts, atol, cv_pattern, linear, perm, max_step, grid, bad)
     return stepper
+
+
+def _lu_plan(system, ordered) -> dict:
+    """The sparse LU's plan (:func:`hisnet.run.sparselu.plan`) of the Jacobian's pattern in CVODE's
+    order ``ordered.perm``, made once per system and order."""
+    from hisnet.run import sparselu
+
+    plans = system.__dict__.setdefault("_lu_plans", {})
+    key = ordered.perm.tobytes()
+    if key not in plans:
+        plans[key] = sparselu.plan(ordered.rows, ordered.cols, len(ordered.perm))
+    return plans[key]
 
 
 class _Stop(Exception):

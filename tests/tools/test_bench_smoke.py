@@ -27,7 +27,7 @@ def test_bench_quick_writes_a_table(tmp_path):
     )
     assert proc.returncode == 0, proc.stderr
     text = out.read_text()
-    assert "| hisnet: CVODE BDF2, band LU, numba rhs (default) |" in text
+    assert "| hisnet: CVODE BDF2, sparse LU, numba rhs (default) |" in text
     assert "Start-up in a fresh process: import, load and assembly" in text
     row = next(line for line in text.splitlines() if line.startswith("| hisnet: CVODE"))
     cells = [c.strip() for c in row.strip("|").split("|")]

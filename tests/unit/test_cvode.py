@@ -131,10 +131,17 @@ def test_the_cycle_bound_keeps_bdf2_phase_lag_out_of_the_ring_down(half):
     (omega*h)^2/3, builds up over the ring-down; 80 steps per wheel-hop period (the default) hold
     it. Measured against a tight run (CVODE at rtol 1e-8 and 200 steps per period, which agreed
     with scipy's Radau at rtol 1e-6 to 3e-5 in the fitted roll stiffness): after 1 s, where the
-    roll has decayed to 0.22 % of its peak, the bounded run's error is 0.071 % of that tail's
-    amplitude and the unbounded run's 0.94 %, 13 times more; over the whole record the bounded run
-    is within 3.9e-5 of the peak. (With the spools' rates held to 0.1 m/s, before rate_typical:
-    0.77 % and 1.6 %.)
+    roll has decayed to 0.22 % of its peak, the bounded run's error is 0.48 % of that tail's
+    amplitude and the unbounded run's 2.2 %, 4.6 times more (medians over rtol 0.9e-4 to 1.1e-4 in
+    five steps); over the whole record the bounded runs are within 3e-5 of the peak (their median)
+    and 3.1e-4 at worst.
+
+    Why medians over neighbouring tolerances: so small a tail's error follows the step sequence,
+    which a change at round-off (another exact linear solver) reshuffles. Over seventeen rtol from
+    0.8e-4 to 1.2e-4 against a band-LU reference, the bounded run's whole-record error had the
+    median 2.8e-5 with the sparse LU and 3.0e-5 with the band LU, and the tail's 0.22 % and 0.35 %;
+    one of the seventeen sparse-LU runs (rtol 1.1e-4) reached 3.1e-4 of the peak at t = 0.7 s,
+    and 1.1e-4 changed by one part in a million gave 3.2e-5 again.
 
     Why not the stiffness fitted to that tail: it moves by 3 % (71,682 against 73,903 N*m/rad) for
     a record error of 3.6e-5 of the peak, most of it a static offset of 5e-8 rad, while
@@ -155,10 +162,14 @@ def test_the_cycle_bound_keeps_bdf2_phase_lag_out_of_the_ring_down(half):
         e = np.abs(roll - ref)
         return e.max() / np.max(np.abs(ref)), e[late].max() / tail
 
-    record, bounded = errors(SolverOptions())
-    _, free = errors(SolverOptions(steps_per_cycle=0))
-    assert record < 1e-4
-    assert bounded < 2e-3 and free > 5 * bounded, (bounded, free)
+    bounded, free, record = [], [], []
+    for rtol in np.linspace(0.9e-4, 1.1e-4, 5):
+        whole, late_error = errors(SolverOptions(rtol=rtol))
+        record.append(whole)
+        bounded.append(late_error)
+        free.append(errors(SolverOptions(rtol=rtol, steps_per_cycle=0))[1])
+    assert np.median(record) < 1e-4 and max(record) < 1e-3  # issue 21's whole-record bound
+    assert np.median(bounded) < 6e-3 and np.median(free) > 3 * np.median(bounded), (bounded, free)
 
 
 def test_a_step_that_loses_fluid_mass_is_redone_and_the_mass_holds(halfcar_path):

@@ -39,7 +39,8 @@ def test_the_direct_calls_integrate_exactly_as_scikit_sundae_does(half):
     scikit-sundae path's count of CVODE's start-up calls (one to three a segment)."""
     sc = half.circuit.scenario("roll_50kNm")
     sc.end_time = 0.4
-    runs = {cb: integrate_scenario(half, sc, SolverOptions(callbacks=cb)) for cb in ("python", "auto")}
+    opts = {cb: SolverOptions(callbacks=cb, linear_solver="band") for cb in ("python", "auto")}
+    runs = {cb: integrate_scenario(half, sc, opts[cb]) for cb in opts}
     (t_py, y_py, st_py), (t_c, y_c, st_c) = runs["python"], runs["auto"]
     assert st_py.success and st_c.success
     np.testing.assert_array_equal(t_py, t_c)
@@ -48,6 +49,32 @@ def test_the_direct_calls_integrate_exactly_as_scikit_sundae_does(half):
     assert st_c.nfev == st_py.nfev and st_c.njev == st_py.njev
     assert 0 <= st_py.steps - st_c.steps <= 3 * st_c.segments
     assert st_c.steps > 1000  # the pulse and the first roll peak: thousands of steps
+
+
+def test_the_sparse_lu_integrates_as_the_band_lu_does(full, monkeypatch):
+    """``linear_solver: auto`` (the default) drives CVODE with the sparse LU (hisnet.run.sparselu),
+    ``band`` with CVODE's band LU: two exact solvers of the same Newton systems, so the same run
+    to within its tolerance (the step sequences part at round-off) at about the same step count."""
+    used = []
+    original = native.NativeCvodeStepper.__init__
+
+    def spy(self, *args, **kwargs):
+        original(self, *args, **kwargs)
+        used.append(self.linear_solver)
+
+    monkeypatch.setattr(native.NativeCvodeStepper, "__init__", spy)
+    sc = full.circuit.scenario("roll_100kNm")
+    sc.end_time = 0.5
+    runs = {ls: integrate_scenario(full, sc, SolverOptions(linear_solver=ls)) for ls in ("auto", "band")}
+    assert set(used) == {"sparse", "band"}
+    (t_s, y_s, st_s), (t_b, y_b, st_b) = runs["auto"], runs["band"]
+    assert st_s.success and st_b.success
+    np.testing.assert_array_equal(t_s, t_b)
+    roll = full.layout.index("body.roll")
+    peak = np.abs(y_b[:, roll]).max()
+    assert peak > 1e-3  # the pulse did roll the body
+    assert np.abs(y_s[:, roll] - y_b[:, roll]).max() < 1e-3 * peak
+    assert abs(st_s.steps - st_b.steps) < 0.1 * st_b.steps
 
 
 def test_only_segments_whose_inputs_are_constant_are_driven_directly(half, monkeypatch):
@@ -138,7 +165,8 @@ def test_a_random_road_evaluated_in_c_gives_the_python_road_to_the_last_bit(full
     sc.end_time = 0.08
     road = native.pack_road(sc, full.mech.corner_names)
     assert road is not None and road[0][0] == 4  # one track entry per corner
-    runs = {cb: integrate_scenario(full, sc, SolverOptions(callbacks=cb)) for cb in ("python", "auto")}
+    opts = {cb: SolverOptions(callbacks=cb, linear_solver="band") for cb in ("python", "auto")}
+    runs = {cb: integrate_scenario(full, sc, opts[cb]) for cb in opts}
     (_, y_py, st_py), (_, y_c, st_c) = runs["python"], runs["auto"]
     assert st_py.success and st_c.success and st_c.nfev == st_py.nfev
     np.testing.assert_array_equal(y_c, y_py)
