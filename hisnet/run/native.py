@@ -600,11 +600,65 @@ def available() -> str | None:
     return None
 
 
-def sparse_lu() -> bool:
-    """Whether the sparse LU (:mod:`hisnet.run.sparselu`) can be CVODE's linear solver here: its
-    callbacks read the sparse matrix's indices as 32-bit integers, SUNDIALS' index type in
-    scikit-sundae's build."""
-    return _sundials().index is ctypes.c_int32
+#: the band solver's operations the sparse LU takes over (NativeCvodeStepper._hand_over)
+LU_OPS = ("Initialize", "Setup", "Solve", "LastFlag", "Space", "Free")
+
+
+def _ops_table(ls: int):
+    """The operations table (16 pointers) of the band linear solver ``ls``: the pointer among its
+    first fields after the content (SUNDIALS 7.9 has ``content, python, ops, sunctx``; earlier
+    versions ``content, ops, sunctx``) to a table holding the band solver's setup."""
+    setup = _sundials().band_ops["Setup"]
+    for field in (1, 2, 3):
+        ops = ctypes.c_void_p.from_address(ls + 8 * field).value
+        if ops:
+            table = (ctypes.c_void_p * 16).from_address(ops)
+            if setup in table[:]:
+                return table
+    raise NativeUnavailable("the band solver's operations table was not found")
+
+
+def _op_slots(table) -> dict[str, int]:
+    """Where each of the band solver's operations sits in its operations ``table``."""
+    where = {}
+    for k in range(16):
+        for op, addr in _sundials().band_ops.items():
+            if table[k] == addr:
+                where[op] = k
+    missing = set(LU_OPS) - set(where)
+    if missing:
+        raise NativeUnavailable(f"the band solver's operations table lacks {', '.join(sorted(missing))}")
+    return where
+
+
+@functools.lru_cache(maxsize=1)
+def sparse_lu() -> str | None:
+    """None when the sparse LU (:mod:`hisnet.run.sparselu`) can be CVODE's linear solver here, else
+    why not: its callbacks read the sparse matrix's indices as 32-bit integers (SUNDIALS' index
+    type in scikit-sundae's build), and a band solver's operations table must be found (a small one
+    is made and looked at)."""
+    try:
+        lib = _sundials()
+        if lib.index is not ctypes.c_int32:
+            return "SUNDIALS' index type is not 32-bit"
+        ctx = ctypes.c_void_p()
+        if lib.SUNContext_Create(0, ctypes.byref(ctx)) != 0:
+            return "SUNContext_Create failed"
+        try:
+            y = lib.N_VNew_Serial(3, ctx)
+            a = lib.SUNBandMatrix(3, 0, 0, ctx)
+            ls = lib.SUNLinSol_Band(y, a, ctx)
+            try:
+                _op_slots(_ops_table(ls))
+            finally:
+                lib.SUNLinSolFree(ls)
+                lib.SUNMatDestroy(a)
+                lib.N_VDestroy(y)
+        finally:
+            lib.SUNContext_Free(ctypes.byref(ctx))
+    except (NativeUnavailable, OSError, AttributeError) as exc:
+        return str(exc)
+    return None
 
 
 def _address(a: np.ndarray) -> int:
@@ -833,7 +887,8 @@ class NativeCvodeStepper(SegmentOutputs):
         functions' addresses, SUNDIALS' layout whatever its version); :meth:`close` restores both
         before freeing it."""
         content = ctypes.c_void_p.from_address(self._LS)  # the solver's first field
-        table = self._ops_table()
+        table = _ops_table(self._LS)
+        where = _op_slots(table)
         ours = dict(
             Initialize=cbs.lu_none_cb,
             Setup=cbs.lu_setup_cb,
@@ -842,30 +897,10 @@ class NativeCvodeStepper(SegmentOutputs):
             Space=cbs.lu_space_cb,
             Free=cbs.lu_none_cb,
         )
-        where = {}
-        for k in range(16):
-            for op, addr in self._lib.band_ops.items():
-                if table[k] == addr:
-                    where[op] = k
-        if not set(ours) <= set(where):
-            raise NativeUnavailable("the band solver's operations table is not the one the sparse LU expects")
-        self._ls_restore = (content.value, table, {k: table[k] for k in where.values()})
-        for op, cb in ours.items():
-            table[where[op]] = cb.address
+        self._ls_restore = (content.value, table, {where[op]: table[where[op]] for op in LU_OPS})
+        for op in LU_OPS:
+            table[where[op]] = ours[op].address
         content.value = _address(u)
-
-    def _ops_table(self):
-        """The linear solver's operations table (16 pointers): the pointer among its first fields
-        after the content (SUNDIALS 7.9 has ``content, python, ops, sunctx``; earlier ones
-        ``content, ops, sunctx``) to a table holding the band solver's setup."""
-        setup = self._lib.band_ops["Setup"]
-        for field in (1, 2, 3):
-            ops = ctypes.c_void_p.from_address(self._LS + 8 * field).value
-            if ops:
-                table = (ctypes.c_void_p * 16).from_address(ops)
-                if setup in table[:]:
-                    return table
-        raise NativeUnavailable("the band solver's operations table was not found")
 
     def _vector(self, values: np.ndarray):
         v = self._lib.N_VNew_Serial(len(values), self._ctx)

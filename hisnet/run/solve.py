@@ -906,7 +906,7 @@ def _cvode_stepper(system, kernel, inp, fun, bad, ta, y, tb, opts, atol, pattern
         if (inp.flat or road is not None) and native.available() is None:
             lower, upper = half_bandwidths(cv_pattern, np.arange(n))
             inputs = (inp.f_ext, inp.q_src, None)
-            lu = _lu_plan(system, ordered) if opts.linear_solver == "auto" and native.sparse_lu() else None
+            lu = _lu_plan(system, ordered) if opts.linear_solver == "auto" and native.sparse_lu() is None else None
             args = (ordered, inputs, ta, y, tb, opts, atol, lower, upper, max_step, grid, bad, road, lu)
             return native.NativeCvodeStepper(*args)
 

@@ -17,13 +17,13 @@ factorisation lands. :func:`factor` and :func:`solve` then run those lists: no s
 allocation. They are plain Python on numpy arrays, compiled by numba inside CVODE's callbacks
 (:mod:`hisnet.run.native`), and run as they are in the tests.
 
-Pivoting: none, the order is fixed. ``M`` of a passive circuit is close to diagonally dominant at
-the steps CVODE takes (its diagonal ``1 - gamma*J_kk`` grows with the step as fast as the
-couplings do: a node's outflows' conductances sum on its own row), and a pivot that falls below
-:data:`PIVOT_FLOOR` of its original diagonal entry (or is not finite) makes :func:`factor` return
-1, SUNDIALS' recoverable failure: CVODE then retries with a smaller step, where ``M`` is nearer
-the identity. ``tests/unit/test_sparselu.py`` checks the solves against dense LU on the shipped
-cars' patterns.
+Pivoting: none, the order is fixed. A pivot that falls below :data:`PIVOT_FLOOR` of its
+diagonal entry (or is not finite) makes :func:`factor` return 1, SUNDIALS' recoverable failure:
+CVODE then retries with a smaller step, where ``M`` is nearer the identity (whose pivots are all
+1). ``tests/unit/test_sparselu.py`` checks the solves against dense LU on the shipped cars'
+patterns with random values, from ``M`` near the identity to ``M`` far from diagonal
+dominance, and
+``tests/unit/test_native.py`` a run against the band LU's.
 """
 
 from __future__ import annotations
@@ -67,7 +67,8 @@ def plan(rows, cols, n: int) -> dict[str, np.ndarray]:
     ``dsrc`` (each pivot's entry in the matrix's data), ``lp``/``lpos`` (column ``k`` of ``L``:
     places), ``lrp``/``lcol``/``lfrom`` (row ``i`` of ``L``: columns and places),
     ``up``/``upos``/``ucol`` (row ``k`` of ``U``: places and columns), ``upd`` (the place of every
-    update ``a_ij -= l_ik*u_kj``, in loop order), and ``n_fill`` (the filled storage's size, in a one-element array)."""
+    update ``a_ij -= l_ik*u_kj``, in loop order), and ``n_fill`` (the filled storage's size, in a
+    one-element array)."""
     rows = np.asarray(rows, dtype=np.int64)
     cols = np.asarray(cols, dtype=np.int64)
     r = np.concatenate([rows, np.arange(n)])

@@ -31,6 +31,7 @@ def full(halfcar_path):
 def test_the_libraries_are_found_and_their_layout_is_the_expected_one():
     # a machine where this fails runs every scenario through scikit-sundae: slower, not wrong
     assert native.available() is None
+    assert native.sparse_lu() is None  # and the sparse LU can take over a band solver's operations
 
 
 def test_the_direct_calls_integrate_exactly_as_scikit_sundae_does(half):
