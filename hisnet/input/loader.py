@@ -95,7 +95,7 @@ SOLVER_PARAMS = (
         "choice",
         "how CVODE calls the compiled right-hand side: `auto` (from C, no Python in a step, where a "
         "segment's loads and flows are constant, its road flat or ISO 8608 at a constant speed, and the "
-        "solver band) or `python` (scikit-sundae's callbacks)",
+        "linear solver `auto` or `band`) or `python` (scikit-sundae's callbacks)",
         default="auto",
         choices=("auto", "python"),
     ),
