@@ -35,8 +35,9 @@ the data pointer after the length and ownership flag: SUNDIALS 6 and 7), which :
 checks against ``N_VGetArrayPointer`` before any run. A non-finite rate makes the right-hand side
 return 1, SUNDIALS' recoverable failure: CVODE retries with a smaller step, and after its retries
 the run fails with the first such state kept for the message. The callbacks' module is generated
-beside the compiled kernel's (``_CALLBACKS_SOURCE``), compiled once per machine and kernel (some
-3 s) and then loaded from numba's cache (some 0.4 s).
+beside the compiled kernel's (``_CALLBACKS_SOURCE``), compiled once per machine and kernel (with
+the kernel 20.6 s from an empty cache on the project's machine, 17.9 s before the sparse LU's
+callbacks) and then loaded from numba's cache (some 0.4 s).
 """
 
 from __future__ import annotations

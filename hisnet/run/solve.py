@@ -247,14 +247,14 @@ def handling_system(system):
 
 def _warm_up_logged(system, kernel) -> None:
     """:func:`_warm_up`, saying so through the ``hisnet`` logger when numba has to compile the
-    kernel (once per machine and hisnet version: some 15-20 s, with CVODE's C callbacks of
+    kernel (once per machine and hisnet version: some 15-25 s, with CVODE's C callbacks of
     :mod:`hisnet.run.native`, compiled here too) rather than load it from its cache."""
     from hisnet.assembly import compiled, jitcache
 
     cached = compiled.kernel_is_cached()
     if not cached:
         log.info(
-            "compiling the right-hand side with numba: once per machine and hisnet version, some 15-20 s "
+            "compiling the right-hand side with numba: once per machine and hisnet version, some 15-25 s "
             "(cached in %s)",
             jitcache.configure(),
         )
