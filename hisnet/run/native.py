@@ -80,11 +80,9 @@ BATCH = 50
     U_N_FP,
     U_IP,
     U_N_IP,
-    U_BAND,  # CVODE's band matrix data (the matrix given to CVodeSetLinearSolver)
-    U_LDIM,
-    U_SMU,
-    U_ROWS,
-    U_COLS,
+    U_BAND,  # the values of CVODE's matrix (band or sparse: the one given to CVodeSetLinearSolver)
+    U_N_BAND,
+    U_POS,  # int64[nnz]: each Jacobian pattern entry's place among those values
     U_NNZ,
     U_JDATA,
     U_Y0,  # the kernel's Jacobian slots: the state and rates it differences about
@@ -97,16 +95,19 @@ BATCH = 50
     # the sparse LU (hisnet.run.sparselu) when it is CVODE's linear solver: the SUNDIALS sparse
     # matrix's index values and pointers (int32, restored at each Jacobian: SUNMatZero clears
     # them), their values to restore, each pattern entry's place in the matrix's data, the LU's
-    # index arrays (one int64 array, LU_* offsets at its head), its filled storage and scratch
+    # index arrays (one int64 array, LU_* offsets at its head), its filled storage, its factors
+    # as the solve reads them (L and U row by row, the pivots' inverses) and scratch
     U_SP_IV,
     U_SP_IP,
     U_SP_IV0,
     U_SP_IP0,
     U_SP_NNZ,
-    U_SP_POS,
     U_LU_I,
     U_LU_A,
     U_N_LU_A,
+    U_LU_L,
+    U_LU_U,
+    U_LU_DINV,
     U_LU_Z,
     U_SIZE,
 ) = range(41)
@@ -398,8 +399,7 @@ def jac_cb(t, y, fy, jm, ud, tmp1, tmp2, tmp3):
         _f(u, U_FP, u[U_N_FP]),
         carray(_i64p(u[U_IP]), u[U_N_IP]),
     )
-    finite = True
-    if u[U_LU_I] != 0:  # the sparse matrix of the sparse LU: its structure restored, then the values
+    if u[U_LU_I] != 0:  # the sparse matrix of the sparse LU: its structure restored first
         sn = u[U_SP_NNZ]
         iv = carray(_i32p(u[U_SP_IV]), sn)
         iv0 = carray(_i32p(u[U_SP_IV0]), sn)
@@ -409,22 +409,11 @@ def jac_cb(t, y, fy, jm, ud, tmp1, tmp2, tmp3):
             iv[e] = iv0[e]
         for e in range(n + 1):
             ip[e] = ip0[e]
-        values = _f(u, U_BAND, sn)
-        pos = carray(_i64p(u[U_SP_POS]), nnz)
-        for e in range(nnz):
-            values[pos[e]] = data[e]
-            if not math.isfinite(data[e]):
-                finite = False
-        return 0 if finite else 1
-    ldim = u[U_LDIM]
-    smu = u[U_SMU]
-    band = _f(u, U_BAND, ldim * n)
-    rows = carray(_i64p(u[U_ROWS]), nnz)
-    cols = carray(_i64p(u[U_COLS]), nnz)
+    values = _f(u, U_BAND, u[U_N_BAND])
+    pos = carray(_i64p(u[U_POS]), nnz)
+    finite = True
     for e in range(nnz):
-        i = rows[e]
-        j = cols[e]
-        band[j * ldim + i - j + smu] = data[e]
+        values[pos[e]] = data[e]
         if not math.isfinite(data[e]):
             finite = False
     return 0 if finite else 1
@@ -457,7 +446,8 @@ def lu_lastflag_cb(ls):
 @cfunc(types.int32(types.voidptr, types.voidptr, types.voidptr), nopython=True, cache=True)
 def lu_space_cb(ls, lenrw, leniw):
     u = _user(ls)
-    carray(_i64p(_addr(lenrw)), 1)[0] = u[U_N_LU_A] + u[U_N]
+    n_lu = u[U_N_LU_A] + len(_lu(u, LU_LFROM)) + len(_lu(u, LU_UPOS)) + 2 * u[U_N]
+    carray(_i64p(_addr(lenrw)), 1)[0] = n_lu
     carray(_i64p(_addr(leniw)), 1)[0] = 0
     return 0
 
@@ -467,25 +457,23 @@ def lu_setup_cb(ls, mat):
     """SUNLinSolSetup: the sparse LU of CVODE's M = I - gamma*J (its data, the plan's structure);
     1 (recoverable: CVODE retries with a smaller step) when a pivot is too small."""
     u = _user(ls)
-    n = u[U_N]
-    work = _f(u, U_LU_A, u[U_N_LU_A])
-    nl = len(_lu(u, LU_LFROM))
-    nu = len(_lu(u, LU_UPOS))
+    lfrom = _lu(u, LU_LFROM)
+    upos = _lu(u, LU_UPOS)
     return _lu_factor(
         _f(u, U_BAND, u[U_SP_NNZ]),
-        work[: u[U_N_LU_A] - nl - nu - n],
+        _f(u, U_LU_A, u[U_N_LU_A]),
         _lu(u, LU_SRC),
         _lu(u, LU_DIAG),
         _lu(u, LU_DSRC),
         _lu(u, LU_LP),
         _lu(u, LU_LPOS),
         _lu(u, LU_UP),
-        _lu(u, LU_UPOS),
+        upos,
         _lu(u, LU_UPD),
-        work[u[U_N_LU_A] - nl - nu - n : u[U_N_LU_A] - nu - n],
-        _lu(u, LU_LFROM),
-        work[u[U_N_LU_A] - nu - n : u[U_N_LU_A] - n],
-        work[u[U_N_LU_A] - n :],
+        _f(u, U_LU_L, len(lfrom)),
+        lfrom,
+        _f(u, U_LU_U, len(upos)),
+        _f(u, U_LU_DINV, u[U_N]),
     )
 
 
@@ -497,13 +485,10 @@ def lu_solve_cb(ls, mat, x, b, tol):
     """SUNLinSolSolve: x = M^-1 b from the last setup's factors."""
     u = _user(ls)
     n = u[U_N]
-    work = _f(u, U_LU_A, u[U_N_LU_A])
-    nl = len(_lu(u, LU_LFROM))
-    nu = len(_lu(u, LU_UPOS))
     _lu_solve(
-        work[u[U_N_LU_A] - nl - nu - n : u[U_N_LU_A] - nu - n],
-        work[u[U_N_LU_A] - nu - n : u[U_N_LU_A] - n],
-        work[u[U_N_LU_A] - n :],
+        _f(u, U_LU_L, len(_lu(u, LU_LFROM))),
+        _f(u, U_LU_U, len(_lu(u, LU_UPOS))),
+        _f(u, U_LU_DINV, n),
         _vec(u, b),
         _vec(u, x),
         _f(u, U_LU_Z, n),
@@ -747,8 +732,6 @@ class NativeCvodeStepper(SegmentOutputs):
             zrd=np.array(zrd, dtype=float),
             fp=base._fp,
             ip=base._ip,
-            rows=ordered.rows,
-            cols=ordered.cols,
             jdata=np.empty(base.jac_pattern.nnz),
             bad=np.zeros(n + 2),
             road_i=np.zeros(1, dtype=np.int64) if road is None else road[0],
@@ -776,8 +759,14 @@ class NativeCvodeStepper(SegmentOutputs):
             if not (self._A and self._LS):
                 raise RuntimeError("SUNDIALS could not create the band matrix or its solver")
             band = ctypes.cast(lib.SUNBandMatrix_Data(self._A), ctypes.c_void_p).value
+            ldim = lib.SUNBandMatrix_LDim(self._A)
+            smu = lib.SUNBandMatrix_StoredUpperBandwidth(self._A)
+            i, j = ordered.rows, ordered.cols  # entry (i, j) of column j sits at j*ldim + i - j + smu
+            keep["pos"] = np.ascontiguousarray(j * ldim + i - j + smu, dtype=np.int64)
+            n_values = ldim * n
         else:
             band = self._sparse_matrix(lu, keep)
+            n_values = len(lu["csc_indices"])
         u = np.zeros(U_SIZE, dtype=np.int64)
         u[U_N], u[U_DATA_OFF] = n, lib.data_offset
         for slot, key in (
@@ -790,8 +779,6 @@ class NativeCvodeStepper(SegmentOutputs):
             (U_ZRD, "zrd"),
             (U_FP, "fp"),
             (U_IP, "ip"),
-            (U_ROWS, "rows"),
-            (U_COLS, "cols"),
             (U_JDATA, "jdata"),
             (U_BAD, "bad"),
             (U_ROAD_I, "road_i"),
@@ -801,21 +788,17 @@ class NativeCvodeStepper(SegmentOutputs):
         u[U_N_FEXT], u[U_N_QSRC], u[U_N_ROAD] = len(keep["f_ext"]), len(keep["q_src"]), len(keep["zr"])
         u[U_N_FP], u[U_N_IP] = len(base._fp), len(base._ip)
         u[U_N_ROAD_I], u[U_N_ROAD_F] = (0, 0) if road is None else (len(road[0]), len(road[1]))
-        if lu is None:
-            u[U_BAND], u[U_LDIM], u[U_SMU] = (
-                band,
-                lib.SUNBandMatrix_LDim(self._A),
-                lib.SUNBandMatrix_StoredUpperBandwidth(self._A),
-            )
-        else:
-            u[U_BAND] = band
+        u[U_BAND], u[U_N_BAND], u[U_POS] = band, n_values, _address(keep["pos"])
+        if lu is not None:
             u[U_SP_IV], u[U_SP_IP], u[U_SP_NNZ] = self._sparse_index
             for slot, key in (
                 (U_SP_IV0, "sp_iv0"),
                 (U_SP_IP0, "sp_ip0"),
-                (U_SP_POS, "sp_pos"),
                 (U_LU_I, "lu_i"),
                 (U_LU_A, "lu_a"),
+                (U_LU_L, "lu_l"),
+                (U_LU_U, "lu_u"),
+                (U_LU_DINV, "lu_dinv"),
                 (U_LU_Z, "lu_z"),
             ):
                 u[slot] = _address(keep[key])
@@ -870,13 +853,15 @@ class NativeCvodeStepper(SegmentOutputs):
         keep["sp_ip0"] = lu["csc_indptr"].astype(itype)
         np.ctypeslib.as_array(iv, shape=(nnz,))[:] = keep["sp_iv0"]
         np.ctypeslib.as_array(ip, shape=(n + 1,))[:] = keep["sp_ip0"]
-        keep["sp_pos"] = lu["pos"]
+        keep["pos"] = lu["pos"]
         heads = [len(LU_ARRAYS) + 1]
         for name in LU_ARRAYS:
             heads.append(heads[-1] + len(lu[name]))
         keep["lu_i"] = np.concatenate([np.array(heads, dtype=np.int64)] + [lu[name] for name in LU_ARRAYS])
-        # the filled storage, then L's and U's values row by row and the pivots' inverses
-        keep["lu_a"] = np.zeros(int(lu["n_fill"][0]) + len(lu["lfrom"]) + len(lu["upos"]) + n)
+        keep["lu_a"] = np.zeros(int(lu["n_fill"][0]))  # the filled storage the factorisation works in
+        keep["lu_l"] = np.zeros(len(lu["lfrom"]))  # L's values row by row, as the solve reads them
+        keep["lu_u"] = np.zeros(len(lu["upos"]))  # U's
+        keep["lu_dinv"] = np.zeros(n)  # the pivots' inverses
         keep["lu_z"] = np.zeros(n)
         self._sparse_index = (ctypes.cast(iv, ctypes.c_void_p).value, ctypes.cast(ip, ctypes.c_void_p).value, nnz)
         return ctypes.cast(lib.SUNSparseMatrix_Data(self._A), ctypes.c_void_p).value
