@@ -161,6 +161,7 @@ _F8 = np.dtype(np.float64)
     W_STOP,
     W_GEN,
     W_PGUESS,
+    W_HGUESS,
     W_MLAST,
     W_VGLAST,
     # the Jacobian's state, its perturbation, their rates, the steps and the typical sizes
@@ -179,7 +180,7 @@ _F8 = np.dtype(np.float64)
     F_S_DENSE,  # the corners' deflections per DOF, S, row by row (the Jacobian's strut-resolved rows)
     W_FS0,  # the strut forces at the Jacobian's state
     _N_F,
-) = range(79)
+) = range(80)
 
 # Index parameters (ip).
 (
@@ -307,9 +308,16 @@ def _node_volume(i, p, vg, fp, ip):
     return V, dV
 
 
-def _pressures(y, p_all, fp, ip):
-    """Node pressures from the mass states of ``y`` into ``p_all[:n_p]``: hisnet.assembly.system's
-    recover_pressure of each node, warm-started from the last pressures (kept in W_PGUESS)."""
+def _pressures(y, p_all, h_all, fp, ip):
+    """Node pressures from the mass states of ``y`` into ``p_all[:n_p]`` and their enthalpies into
+    ``h_all[:n_p]``: hisnet.assembly.system's recover_pressure of each node from its linearised
+    pressure (the last pressure and enthalpy kept in W_PGUESS and W_HGUESS, and returned for a node
+    whose mass and volume are unchanged to the bit). The enthalpy comes from the fluid's properties
+    at Newton's last iterate ``p``: the final pressure is ``p + s``, one more step, and
+    ``h(p + s) = h + v*s + dv*s**2/2`` within ``d2v/dp2*s**3/6``, which the stopping rules make a
+    relative 1e-20 or less (``s`` at most some ``1e-8*|p|`` where the laws are smooth,
+    ``NEWTON_RTOL*|p| + NEWTON_PTOL`` where they are not); fluid_enthalpy at the final pressure
+    would take the logarithms and exponentials again."""
     fc = _fs(fp, ip, F_SCALAR)
     fl = _fs(fp, ip, F_FLUID)
     kc = _is(ip, I_SCALAR)
@@ -320,6 +328,7 @@ def _pressures(y, p_all, fp, ip):
     m_static = _fs(fp, ip, F_M_STATIC)
     cap = _fs(fp, ip, F_CAP)
     guess = _fs(fp, ip, W_PGUESS)
+    h_guess = _fs(fp, ip, W_HGUESS)
     m_last = _fs(fp, ip, W_MLAST)
     vg_static = _fs(fp, ip, F_VG_STATIC)
     rho_ref = fc[C_RHO_REF]
@@ -349,6 +358,7 @@ def _pressures(y, p_all, fp, ip):
             vg += r
         if m == m_last[i] and vg == vg_last[i]:  # as System.pressures: unchanged, bit for bit
             p_all[i] = guess[i]
+            h_all[i] = h_guess[i]
             continue
         p = max(y[pp + i] - (vg - vg_static[i]) * rho_ref / cap[i], fc[C_GUESS_FLOOR])  # System.linear_pressures
         lo = -math.inf
@@ -357,8 +367,9 @@ def _pressures(y, p_all, fp, ip):
         # the secant's other end for the first step: static pressure, of known slope (System.pressures)
         p_prev = p_s if abs(p - p_s) <= 0.5 * abs(p_s) else math.nan
         dg_prev = m * dv_static[i] - dvol_static[i]
+        h = math.nan
         for _ in range(NEWTON_MAX_ITER):
-            v, dv, _h = fluid_properties(p, fl, False)
+            v, dv, h = fluid_properties(p, fl)
             V, dV = _node_volume(i, p, vg, fp, ip)
             g = m * v - V
             if abs(g) <= eps8 * abs(V):  # g at round-off: p is as good as it gets
@@ -383,17 +394,22 @@ def _pressures(y, p_all, fp, ip):
                 quadratic = NEWTON_SAFETY * kappa * step * step <= ROUNDOFF * abs(pn)
             p_prev = p
             dg_prev = dg
+            s = pn - p
             p = pn
             if step <= tol or quadratic:
+                h += s * (v + 0.5 * dv * s)
                 ok = True
                 break
         if not ok or not m > 0.0:
             p = math.nan
+            h = math.nan
         else:
             guess[i] = p
+            h_guess[i] = h
             m_last[i] = m
             vg_last[i] = vg
         p_all[i] = p
+        h_all[i] = h
 
 
 def _two_port_edges(y, p_all, h_all, flows, out, fp, ip):  # pragma: no cover - a name only
@@ -418,11 +434,10 @@ def _rhs_kernel(y, f_ext, q_src, zr, zrd, out, fp, ip):
 
     # node pressures (recovered from the mass states, then the fixed ones) and the fluid's properties
     p_fixed = _fs(fp, ip, F_P_FIXED)
-    _pressures(y, p_all, fp, ip)
+    _pressures(y, p_all, h_all, fp, ip)
     for i in range(n_nodes - n_p):
         p_all[n_p + i] = p_fixed[i]
-    for i in range(n_nodes):
-        h_all[i] = fluid_enthalpy(p_all[i], fl)  # the edges read h; v and dv are the recovery's
+        h_all[n_p + i] = fluid_enthalpy(p_fixed[i], fl)
 
     # -- edge flows (and the own states' rates of the two-port families) ------------------------
     _two_port_edges(y, p_all, h_all, flows, out, fp, ip)
@@ -1192,6 +1207,7 @@ def _pack(system) -> tuple[_Pack, _Pack]:
         F[slot] = np.zeros(size)
     F[J_TYPICAL] = system.layout.typical_array()
     F[W_PGUESS] = np.full(n_p, system.p_static)
+    F[W_HGUESS] = np.full(n_p, np.nan)
     F[W_MLAST] = np.full(n_p, np.nan)
     F[W_VGLAST] = np.full(n_p, np.nan)
     F[F_SCALAR] = fc
@@ -1261,6 +1277,7 @@ class CompiledRHS:
         self._n_p = system.n_p
         self._n_pressures = f_off[W_P + 1] - f_off[W_P]  # the kernel's pressure array, fixed ones included
         self._p_scratch = np.empty(self._n_pressures)
+        self._h_scratch = np.empty(self._n_pressures)
 
     def pressures(self, Y) -> np.ndarray:
         """Node pressures (Pa) of one state or of rows of states ``Y``: the kernel's recovery
@@ -1269,9 +1286,10 @@ class CompiledRHS:
         rows = np.ascontiguousarray(np.atleast_2d(Y))
         fn = self._pressures_fn
         p_all = np.empty(self._n_pressures)
+        h_all = np.empty(self._n_pressures)
         out = np.empty((len(rows), self._n_p))
         for k in range(len(rows)):
-            fn(rows[k], p_all, self._fp, self._ip)
+            fn(rows[k], p_all, h_all, self._fp, self._ip)
             out[k] = p_all[: self._n_p]
         return out if Y.ndim > 1 else out[0]
 
@@ -1279,7 +1297,7 @@ class CompiledRHS:
         """Whether every node's pressure of the state ``y`` (one, a contiguous float64 array) has a
         solution: :meth:`pressures` without its checks and copies, for a run's checks on its way."""
         p = self._p_scratch
-        self._pressures_fn(y, p, self._fp, self._ip)
+        self._pressures_fn(y, p, self._h_scratch, self._fp, self._ip)
         return bool(np.isfinite(p[: self._n_p]).all())
 
     def with_roll_gravity(self, value: float) -> CompiledRHS:

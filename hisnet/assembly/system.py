@@ -37,7 +37,7 @@ source's inflow): ``boundary.<...>.m``, the mass that has left the circuit throu
 circuit's total static capacitance, so that the total (nodes plus boundaries) is a linear invariant too.
 
 The pressure follows from the masses and the geometry: ``g(p) = m*v(p) - V(p) = 0`` per node
-(:meth:`System.pressures`), by Newton's method warm-started from the last pressures, safeguarded by
+(:meth:`System.pressures`), by Newton's method from the linearised pressures, safeguarded by
 bisection inside the bracket it builds (``g`` is decreasing in ``p``; it is convex for the liquid,
 air, cavity and wall laws, so Newton from below rises monotonically to the root, and only the
 accumulators' precharge band can break convexity, which the bracket catches).

@@ -137,58 +137,55 @@ PARAMS = (
     FC_CAV_ONSET,
     FC_CAV_K,
     FC_CAV_H_REF,
+    FC_INV_RHO0,
+    FC_B1_BR,  # beta1/b_r: the liquid's u = b/b_r - 1 per Pa from the reference pressure
+    FC_H_COEFF,  # b_r/(rho0*(beta1 - 1)): the liquid's enthalpy per (b/b_r)**(1 - 1/beta1) - 1
+    FC_INV_N,
+    FC_LOG_PATM_N,  # log(p_atm)/n
     FC_N,
-) = range(22)
+) = range(27)
 
 
 @law
-def liquid_properties(p, c, need_h):
+def liquid_properties(p, c):
     """The liquid's specific volume, dv/dp and enthalpy at pressure ``p`` (the module docstring's
-    closed forms), each written without a difference of near-equal terms: with a near-rigid oil
-    (1e15 Pa) ``b*v - b_r/rho`` cancels to 1e-4 J/kg, and the pipes' momentum (rho times the enthalpy
-    difference) would carry a noise of 0.2 Pa."""
+    closed forms), the three from one logarithm and one exponential. Each is written without a
+    difference of near-equal terms: with a near-rigid oil (1e15 Pa) ``b*v - b_r/rho`` cancels to
+    1e-4 J/kg, and the pipes' momentum (rho times the enthalpy difference) would carry a noise of
+    0.2 Pa. With ``u = b/b_r - 1`` and ``e = (b/b_r)**(-1/beta1) - 1`` (log1p and expm1, exact near
+    the reference pressure), ``rho0*v = 1 + e`` and the enthalpy's ``(b/b_r)**(1 - 1/beta1) - 1`` is
+    ``u + e + u*e``, whose terms' sizes add up to at most ``(beta1 + 1)/|beta1 - 1|`` times its own
+    (5 for a slope ``|beta1 - 1| >= 1/2``); a slope nearer 1 takes the enthalpy's own expm1."""
     liquid = c[FC_LIQUID]
     if liquid == 0.0:  # constant bulk modulus
-        x = -(p - c[FC_P_REF]) / c[FC_BETA0]
-        v = np.exp(x) / c[FC_RHO0]
-        h = liquid_enthalpy(p, c) if need_h else 0.0 * x
-        return v, -v / (c[FC_BETA0] + c[FC_B1] * p), h
+        e = np.expm1(-(p - c[FC_P_REF]) / c[FC_BETA0])
+        v = (1.0 + e) * c[FC_INV_RHO0]
+        return v, -v / c[FC_BETA0], -c[FC_BETA0_RHO] * e
     b = c[FC_BETA0] + c[FC_B1] * p
+    u = (p - c[FC_P_REF]) * c[FC_B1_BR]
+    x = np.log1p(u)  # log(b/b_r)
     if liquid == 1.0:  # slope 1: a logarithmic enthalpy
-        v = (b / c[FC_BR]) ** c[FC_NEG_INV_B1] / c[FC_RHO0]
+        v = c[FC_INV_RHO0] / (1.0 + u)
+        return v, -v / b, c[FC_BR_RHO] * x
+    e = np.expm1(c[FC_NEG_INV_B1] * x)
+    v = (1.0 + e) * c[FC_INV_RHO0]
+    if abs(c[FC_B1_M1]) >= 0.5:
+        h = c[FC_H_COEFF] * (u + e + u * e)
     else:
-        v = np.exp(np.log(b / c[FC_BR]) * c[FC_NEG_INV_B1]) / c[FC_RHO0]
-    h = liquid_enthalpy(p, c) if need_h else 0.0 * v
+        h = c[FC_H_COEFF] * np.expm1((1.0 + c[FC_NEG_INV_B1]) * x)
     return v, -v / b, h
 
 
 @law
-def liquid_enthalpy(p, c):
-    """The liquid's enthalpy at pressure ``p`` (J/kg, from the reference pressure; the closed
-    forms of :func:`liquid_properties`, which calls it): alone where only it is needed (the compiled
-    right-hand side's edges read h, not v)."""
-    liquid = c[FC_LIQUID]
-    if liquid == 0.0:
-        return c[FC_BETA0_RHO] * -np.expm1(-(p - c[FC_P_REF]) / c[FC_BETA0])
-    x = np.log1p(c[FC_B1] * (p - c[FC_P_REF]) / c[FC_BR])  # log(b/b_r)
-    if liquid == 1.0:
-        return c[FC_BR_RHO] * x
-    return c[FC_BR_RHO] / c[FC_B1_M1] * np.expm1((1.0 + c[FC_NEG_INV_B1]) * x)
-
-
-@law
-def gas_properties(p, c, need_h):
+def gas_properties(p, c):
     """The entrained gas's volume, dv/dp and enthalpy per unit liquid mass: the polytropic law
     above ``P_GAS_FLOOR``, continued below it by its tangent (C1), so that a pressure demanded
     below the floor meets the large, finite compliance of released gas instead of a singularity."""
-    n = c[FC_AIR_N]
     pg = np.maximum(p, P_GAS_FLOOR)
-    gas = c[FC_GAS_COEFF] * np.exp(np.log(P_ATM / pg) / n)
-    dgas = -gas / (n * pg)
+    gas = c[FC_GAS_COEFF] * np.exp(c[FC_LOG_PATM_N] - np.log(pg) * c[FC_INV_N])  # (p_atm/pg)**(1/n)
+    dgas = -gas * c[FC_INV_N] / pg
     d = np.minimum(p - P_GAS_FLOOR, 0.0)  # below the floor only
-    if not need_h:
-        h = 0.0 * gas
-    elif c[FC_AIR_ISO] == 1.0:
+    if c[FC_AIR_ISO] == 1.0:
         h = c[FC_GAS_COEFF_PATM] * np.log(pg / c[FC_P_REF]) + gas * d + 0.5 * dgas * d * d
     else:
         h = c[FC_AIR_N_NM1] * (pg * gas - c[FC_GAS_H_REF]) + gas * d + 0.5 * dgas * d * d
@@ -210,25 +207,12 @@ def cavity_properties(p, c):
 
 
 @law
-def fluid_enthalpy(p, c):
-    """The fluid's enthalpy h (J/kg) at pressures ``p``: the third of :func:`fluid_properties`,
-    without the liquid's specific volume, which it does not need."""
-    h = liquid_enthalpy(p, c)
-    if c[FC_AIR] == 1.0:
-        h = h + gas_properties(p, c, True)[2]
-    if anywhere(p < c[FC_CAV_ONSET]):
-        return h + cavity_properties(p, c)[2]
-    return h + c[FC_CAV_H_REF]
-
-
-@law
-def fluid_properties(p, c, need_h):
+def fluid_properties(p, c):
     """Specific volume v (m^3/kg), dv/dp and enthalpy h (J/kg) of the fluid of constants ``c``
-    (:attr:`Fluid.constants`) at pressures ``p``: liquid, entrained gas and cavity. Without
-    ``need_h`` the enthalpy is left at 0 (the pressure recovery reads v and dv alone)."""
-    v, dv, h = liquid_properties(p, c, need_h)
+    (:attr:`Fluid.constants`) at pressures ``p``: liquid, entrained gas and cavity."""
+    v, dv, h = liquid_properties(p, c)
     if c[FC_AIR] == 1.0:
-        vg, dvg, hg = gas_properties(p, c, need_h)
+        vg, dvg, hg = gas_properties(p, c)
         v = v + vg
         dv = dv + dvg
         h = h + hg
@@ -237,9 +221,15 @@ def fluid_properties(p, c, need_h):
         v = v + vc
         dv = dv + dvc
         h = h + hc
-    elif need_h:
+    else:
         h = h + c[FC_CAV_H_REF]
     return v, dv, h
+
+
+@law
+def fluid_enthalpy(p, c):
+    """The fluid's enthalpy h (J/kg) at pressures ``p``: the third of :func:`fluid_properties`."""
+    return fluid_properties(p, c)[2]
 
 
 @dataclass(frozen=True)
@@ -265,10 +255,12 @@ class Fluid:
         br = self.bulk_modulus + b1 * pr
         c[FC_BETA0], c[FC_B1], c[FC_P_REF], c[FC_RHO0] = self.bulk_modulus, b1, pr, self.density
         c[FC_BETA0_RHO] = self.bulk_modulus / self.density
-        c[FC_BR], c[FC_BR_RHO] = br, br / self.density
+        c[FC_BR], c[FC_BR_RHO], c[FC_INV_RHO0] = br, br / self.density, 1.0 / self.density
         if b1 != 0.0:
             c[FC_LIQUID] = 1.0 if abs(b1 - 1.0) < 1e-9 else 2.0
-            c[FC_NEG_INV_B1], c[FC_B1_M1] = -1.0 / b1, b1 - 1.0
+            c[FC_NEG_INV_B1], c[FC_B1_M1], c[FC_B1_BR] = -1.0 / b1, b1 - 1.0, b1 / br
+            if c[FC_LIQUID] == 2.0:
+                c[FC_H_COEFF] = br / (self.density * (b1 - 1.0))
         c[FC_P_VAPOUR] = self.vapour_pressure
         c[FC_CAV_ONSET] = self.vapour_pressure + CAVITY_BAND
         c[FC_CAV_K] = 1.0 / (self.density * CAVITY_STIFFNESS)
@@ -277,8 +269,9 @@ class Fluid:
         a = self.air_fraction
         if a > 0:
             n = self.air_polytropic_index
-            v_atm = float(liquid_properties(P_ATM, c, False)[0])
+            v_atm = float(liquid_properties(P_ATM, c)[0])
             c[FC_AIR], c[FC_AIR_ISO], c[FC_AIR_N] = 1.0, 1.0 if n == 1.0 else 0.0, n
+            c[FC_INV_N], c[FC_LOG_PATM_N] = 1.0 / n, np.log(P_ATM) / n
             c[FC_GAS_COEFF] = a / (1.0 - a) * v_atm
             c[FC_GAS_COEFF_PATM] = c[FC_GAS_COEFF] * P_ATM
             if n != 1.0:
@@ -289,7 +282,7 @@ class Fluid:
 
     def properties(self, p):
         """Specific volume v, dv/dp and enthalpy h at pressures ``p``, in one pass (the hot path)."""
-        return fluid_properties(p, self.constants, True)
+        return fluid_properties(p, self.constants)
 
     def cavity_properties(self, p):
         """The cavity's specific volume, its pressure derivative and its enthalpy (see the module

@@ -32,6 +32,7 @@ import hisnet  # noqa: E402
 from hisnet.assembly import compiled  # noqa: E402
 from hisnet.assembly.system import STOP_EPS, colour_columns  # noqa: E402
 from hisnet.physics.components.valves import LIFT_EPS  # noqa: E402
+from hisnet.physics.fluid import fluid_enthalpy  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 CIRCUITS = ROOT / "circuits"
@@ -297,6 +298,27 @@ def test_rhs_equals_numpy_at_the_edges_of_the_smooth_regions(cases, name):
             case.assert_same(y, *case.random_inputs(rng, road, True), f"{label}, road {road}")
 
 
+@pytest.mark.parametrize("name", ["halfcar", "mixed", "mixed_slope0_isothermal_air", "mixed_slope1_no_air"])
+def test_the_recovered_enthalpy_is_the_fluids_at_the_recovered_pressure(cases, name):
+    """The kernel takes each node's enthalpy from the fluid's properties at Newton's last iterate,
+    carried over its last step by Taylor's formula (compiled._pressures): it is the fluid's
+    enthalpy at the recovered pressure to within what a pressure 1e-14 of itself away would
+    change (some 45 eps; the enthalpy at the last iterate alone is 4e-8 to 4e-7 off), at
+    perturbed states, in cavities and the gas's continuation, and at 20 to 40 MPa."""
+    case = cases(name)
+    s, k = case.system, case.kernel
+    rng = np.random.default_rng(3)
+    states = [perturbed_state(s, rng) for _ in range(3)] + list(edge_states(s, rng).values())
+    for y in states:
+        k.rhs(0.0, y, *case.random_inputs(rng, False, True))
+        p = compiled._fs(k._fp, k._ip, compiled.W_P)[: s.n_p]
+        h = compiled._fs(k._fp, k._ip, compiled.W_H)[: s.n_p]
+        assert np.isfinite(p).all()
+        exact = fluid_enthalpy(p, s.fluid.constants)
+        as_pressure = np.abs(h - exact) / s.fluid.specific_volume(p)
+        assert np.all(as_pressure <= 1e-14 * np.maximum(np.abs(p), 1e5)), np.max(as_pressure / np.abs(p))
+
+
 def test_the_cases_cover_every_feature(cases):
     """Every family type, liquid model, air law, pipe model, valve layout and the end stops, flow
     sources and pitch appear in at least one case."""
@@ -435,10 +457,14 @@ def test_jacobian_matches_finite_differences_of_the_numpy_rhs(cases, name):
         fwd = forward_jacobian(k.rhs, typ, y, f_ext, q_src, road)
         # the body's rows come from the strut forces' differences (compiled.strut_resolved_rows):
         # they agree with differences of the accelerations to those differences' own round-off,
-        # some eps * |rate| / step of each entry, sqrt(eps) * |rate| per typical change
+        # some eps * |terms| / step of each entry, sqrt(eps) * |terms| per typical change, |terms|
+        # the sizes the acceleration sums (the strut forces through S, the load), over the mass
         slack = np.zeros((len(y), 1))
-        resolved = list(compiled.strut_resolved_rows(s, k.jac_pattern))
-        slack[resolved, 0] = 8.0 * np.sqrt(np.finfo(float).eps) * np.abs(k.rhs(0.0, y, f_ext, q_src, road))[resolved]
+        resolved = compiled.strut_resolved_rows(s, k.jac_pattern)
+        k.rhs(0.0, y, f_ext, q_src, road)
+        f_strut = compiled._fs(k._fp, k._ip, compiled.W_FSTRUT)
+        terms = (np.abs(np.asarray(s.mech.S)).T @ np.abs(f_strut) + np.abs(f_ext)) / s.mech.mass
+        slack[list(resolved), 0] = 8.0 * np.sqrt(np.finfo(float).eps) * terms[list(resolved.values())]
         assert np.all(np.abs(J - fwd) * typ[None, :] <= 1e-12 * row + slack)
         if name in ("halfcar", "fullcar"):  # every body DOF: the colours no longer follow their rows
             assert len(resolved) == s.mech.n - len(s.mech.wheel)

@@ -131,17 +131,17 @@ def test_the_cycle_bound_keeps_bdf2_phase_lag_out_of_the_ring_down(half):
     (omega*h)^2/3, builds up over the ring-down; 80 steps per wheel-hop period (the default) hold
     it. Measured against a tight run (CVODE at rtol 1e-8 and 200 steps per period, which agreed
     with scipy's Radau at rtol 1e-6 to 3e-5 in the fitted roll stiffness): after 1 s, where the
-    roll has decayed to 0.22 % of its peak, the bounded run's error is 0.48 % of that tail's
-    amplitude and the unbounded run's 2.2 %, 4.6 times more (medians over rtol 0.9e-4 to 1.1e-4 in
-    five steps); over the whole record the bounded runs are within 3e-5 of the peak (their median)
-    and 3.1e-4 at worst.
+    roll has decayed to 0.22 % of its peak, the bounded run's error is 0.39 % of that tail's
+    amplitude and the unbounded run's 2.8 %, 7.3 times more (medians over rtol 0.8e-4 to 1.2e-4 in
+    nine steps); over the whole record the bounded runs are within 2.6e-5 of the peak (their
+    median) and 4.2e-5 at worst.
 
     Why medians over neighbouring tolerances: so small a tail's error follows the step sequence,
-    which a change at round-off (another exact linear solver) reshuffles. Over seventeen rtol from
-    0.8e-4 to 1.2e-4 against a band-LU reference, the bounded run's whole-record error had the
-    median 2.8e-5 with the sparse LU and 3.0e-5 with the band LU, and the tail's 0.22 % and 0.35 %;
-    one of the seventeen sparse-LU runs (rtol 1.1e-4) reached 3.1e-4 of the peak at t = 0.7 s,
-    and 1.1e-4 changed by one part in a million gave 3.2e-5 again.
+    which a change at round-off reshuffles. Over those nine tolerances the bounded run's tail error
+    ranges from 0.11 % to 1.0 %, the unbounded run's from 1.8 % to 3.5 %. The fluid's laws
+    written again to the same values within a few ulp (their enthalpy taken from the pressure
+    recovery's last iterate) moved the median of five of them, rtol 0.9e-4 to 1.1e-4, from 0.48 %
+    to 0.66 %; over seventeen, 0.8e-4 to 1.2e-4, it is 0.32 % (the unbounded 2.3 %).
 
     Why not the stiffness fitted to that tail: it moves by 3 % (71,682 against 73,903 N*m/rad) for
     a record error of 3.6e-5 of the peak, most of it a static offset of 5e-8 rad, while
@@ -163,7 +163,7 @@ def test_the_cycle_bound_keeps_bdf2_phase_lag_out_of_the_ring_down(half):
         return e.max() / np.max(np.abs(ref)), e[late].max() / tail
 
     bounded, free, record = [], [], []
-    for rtol in np.linspace(0.9e-4, 1.1e-4, 5):
+    for rtol in np.linspace(0.8e-4, 1.2e-4, 9):
         whole, late_error = errors(SolverOptions(rtol=rtol))
         record.append(whole)
         bounded.append(late_error)

@@ -323,15 +323,3 @@ def test_the_recovery_stops_on_newtons_predicted_error_with_the_pressures_unchan
     np.testing.assert_array_equal(after, before)
     np.testing.assert_allclose(before, p_true, rtol=1e-11)
     assert quick.evaluations <= 0.9 * plain.evaluations, (quick.evaluations, plain.evaluations)
-
-
-@pytest.mark.parametrize("name", sorted(FLUIDS))
-def test_the_enthalpy_alone_is_the_properties_enthalpy_to_the_last_bit(name):
-    """fluid_enthalpy (what the compiled right-hand side's edges read) is fluid_properties' third
-    value, bit for bit, from a cavity and the gas's linear continuation to 20 MPa."""
-    from hisnet.physics.fluid import fluid_enthalpy, fluid_properties
-
-    fluid = FLUIDS[name]
-    p = np.concatenate([np.linspace(-2e3, 5e3, 71), PRESSURES])
-    np.testing.assert_array_equal(fluid_enthalpy(p, fluid.constants), fluid_properties(p, fluid.constants, True)[2])
-    assert fluid_enthalpy(p, fluid.constants)[0] < fluid_enthalpy(p, fluid.constants)[-1]  # it rises with p
