@@ -314,10 +314,11 @@ def _pressures(y, p_all, h_all, fp, ip):
     pressure (the last pressure and enthalpy kept in W_PGUESS and W_HGUESS, and returned for a node
     whose mass and volume are unchanged to the bit). The enthalpy comes from the fluid's properties
     at Newton's last iterate ``p``: the final pressure is ``p + s``, one more step, and
-    ``h(p + s) = h + v*s + dv*s**2/2`` within ``d2v/dp2*s**3/6``, which the stopping rules make a
-    relative 1e-20 or less (``s`` at most some ``1e-8*|p|`` where the laws are smooth,
-    ``NEWTON_RTOL*|p| + NEWTON_PTOL`` where they are not); fluid_enthalpy at the final pressure
-    would take the logarithms and exponentials again."""
+    ``h(p + s) = h + v*s + dv*s**2/2`` within ``d2v/dp2*s**3/6``, which the stopping rules keep
+    below the enthalpy's round-off (a quadratic stop bounds ``kappa*s**2`` by the pressure's
+    round-off, a stop on the step bounds ``s`` by ``NEWTON_RTOL*|p| + NEWTON_PTOL``;
+    tests/unit/test_compiled.py finds it within what 1e-14 of the pressure changes).
+    fluid_enthalpy at the final pressure would take the logarithms and exponentials again."""
     fc = _fs(fp, ip, F_SCALAR)
     fl = _fs(fp, ip, F_FLUID)
     kc = _is(ip, I_SCALAR)
