@@ -75,6 +75,7 @@ from hisnet.assembly.system import (
     guess_floor,
     liquid_pole,
     quadratic_floor,
+    recovery_start,
 )
 from hisnet.physics.components import EDGE_TYPES as EDGE_CLASSES
 from hisnet.physics.components import NODE_TYPES as NODE_CLASSES
@@ -177,10 +178,12 @@ _F8 = np.dtype(np.float64)
     F_TP_PAR,  # the two-port families' parameter rows, element by element
     F_DV_STATIC,  # the fluid's dv/dp at static pressure, per node (the recovery's known slope)
     F_DVOL_STATIC,  # each node's dV/dp at static pressure
+    F_D2V_STATIC,  # the fluid's d2v/dp2 at static pressure, per node (the recovery's start)
+    F_D2VOL_STATIC,  # each node's d2V/dp2 at static pressure
     F_S_DENSE,  # the corners' deflections per DOF, S, row by row (the Jacobian's strut-resolved rows)
     W_FS0,  # the strut forces at the Jacobian's state
     _N_F,
-) = range(80)
+) = range(82)
 
 # Index parameters (ip).
 (
@@ -343,6 +346,8 @@ def _pressures(y, p_all, h_all, fp, ip):
     bx_val = _fs(fp, ip, F_BX_VAL)
     dv_static = _fs(fp, ip, F_DV_STATIC)
     dvol_static = _fs(fp, ip, F_DVOL_STATIC)
+    d2v_static = _fs(fp, ip, F_D2V_STATIC)
+    d2vol_static = _fs(fp, ip, F_D2VOL_STATIC)
     eps8 = 8.0 * 2.220446049250313e-16
     pole = fc[C_POLE]
     smooth_above = fc[C_QUAD_FLOOR]
@@ -361,7 +366,10 @@ def _pressures(y, p_all, h_all, fp, ip):
             p_all[i] = guess[i]
             h_all[i] = h_guess[i]
             continue
-        p = max(y[pp + i] - (vg - vg_static[i]) * rho_ref / cap[i], fc[C_GUESS_FLOOR])  # System.linear_pressures
+        d = y[pp + i] - (vg - vg_static[i]) * rho_ref / cap[i] - p_s  # System.linear_pressures, from static
+        slope_s = m_static[i] * dv_static[i] - dvol_static[i]
+        d = recovery_start(d, m - m_static[i], m, slope_s, dv_static[i], d2v_static[i], d2vol_static[i])
+        p = max(p_s + d, fc[C_GUESS_FLOOR])  # System.start_pressures
         lo = -math.inf
         hi = math.inf
         ok = False
@@ -1063,6 +1071,7 @@ def _pack(system) -> tuple[_Pack, _Pack]:
     I[I_ACC_OF_NODE] = acc_of_node
     F[F_M_STATIC], F[F_CAP], F[F_VG_STATIC] = system.m_static, system.cap, system._vg_static
     F[F_DV_STATIC], F[F_DVOL_STATIC] = system._dv_static, system._dV_static
+    F[F_D2V_STATIC], F[F_D2VOL_STATIC] = system._d2v_static, system._d2V_static
     I[I_BND_FLOW] = system.bnd_flow
     F[F_BND_SIGN], F[F_BND_CAP] = system.bnd_sign, system.bnd_cap
     kc[K_BND_START] = system.bnd.start

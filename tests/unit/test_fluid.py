@@ -323,3 +323,24 @@ def test_the_recovery_stops_on_newtons_predicted_error_with_the_pressures_unchan
     np.testing.assert_array_equal(after, before)
     np.testing.assert_allclose(before, p_true, rtol=1e-11)
     assert quick.evaluations <= 0.9 * plain.evaluations, (quick.evaluations, plain.evaluations)
+
+
+def test_the_recovery_starts_at_the_second_order_root():
+    """System.start_pressures (recovery_start) carries the linearised pressures to second order:
+    with every node of the half car moved 0.1 and 0.2 MPa either way from static, its error is
+    below a tenth of the linear one's and falls some eight times when the move halves (third
+    order), where the linear one's falls four times (second order)."""
+    system = hisnet.assemble(hisnet.load(_halfcar()))
+    y0 = system.initial_state()
+
+    def errors(dp):
+        p = np.full(system.n_p, system.p_static + dp)
+        y = system.state_at(y0, p)
+        return np.max(np.abs(system.linear_pressures(y) - p)), np.max(np.abs(system.start_pressures(y) - p))
+
+    for sign in (1.0, -1.0):
+        lin_big, start_big = errors(sign * 0.2e6)
+        lin_small, start_small = errors(sign * 0.1e6)
+        assert start_big < 0.1 * lin_big and start_small < 0.1 * lin_small
+        assert 3.0 < lin_big / lin_small < 5.0
+        assert start_big / start_small > 6.0
