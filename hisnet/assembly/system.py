@@ -110,9 +110,9 @@ def recovery_start(d_lin, dm, m, slope_s, dv_s, d2v_s, d2vol_s):
     the node's mass, ``b = slope_s + dm*v'``, the linear root is ``d1 = d_lin*slope_s/b``; the
     curvature ``c = m*v'' - V''`` moves it by ``-c*d1**2/(2*b)`` (one step of the series reversion
     of ``g(p_s) + b*d + c*d**2/2 = 0``), limited to half of ``|d1|`` where the quadratic is no
-    longer a guide (far from static, at a cavity). Newton's method from there needs 15 to 20 % fewer
-    evaluations of the fluid's laws than from the linear root on the shipped cars' runs; the root
-    it converges to is the same."""
+    longer a guide (far from static, at a cavity). With every node of the half car moved 0.1 or
+    0.2 MPa it is less than a tenth as far from the root as the linear one, and its error is third
+    order in the move (tests/unit/test_fluid.py); the root Newton's method converges to is the same."""
     b = slope_s + dm * dv_s
     d1 = d_lin * slope_s / b
     shift = 0.5 * (m * d2v_s - d2vol_s) / b * d1 * d1
