@@ -474,6 +474,7 @@ def lu_setup_cb(ls, mat):
         lfrom,
         _f(u, U_LU_U, len(upos)),
         _f(u, U_LU_DINV, u[U_N]),
+        _f(u, U_LU_Z, u[U_N]),  # the solve's scratch: the pivot's row while it is eliminated
     )
 
 

@@ -151,12 +151,14 @@ def plan(rows, cols, n: int) -> dict[str, np.ndarray]:
     )
 
 
-def factor(data, a, src, diag, dsrc, lp, lpos, up, upos, upd, lval, lfrom, uval, dinv) -> int:
+def factor(data, a, src, diag, dsrc, lp, lpos, up, upos, upd, lval, lfrom, uval, dinv, row) -> int:
     """LU of the matrix whose CSC data is ``data`` (the structure of :func:`plan`) into the filled
     storage ``a``, in place, and the factors as :func:`solve` reads them: ``lval`` (``L`` row by
     row, from ``a`` at ``lfrom``), ``uval`` (``U`` row by row) and ``dinv`` (one over each pivot);
     0, or 1 when a pivot is below :data:`PIVOT_FLOOR` of its diagonal entry or not finite (the
-    arrays are then not a factorisation)."""
+    arrays are then not a factorisation). ``row`` (n of scratch) holds the pivot's row of ``U``
+    while the rows below it are updated, which no update touches: the same arithmetic as reading
+    it from ``a``, without an indirect load in the inner loop."""
     for p in range(len(a)):
         a[p] = 0.0
     for e in range(len(src)):
@@ -167,13 +169,17 @@ def factor(data, a, src, diag, dsrc, lp, lpos, up, upos, upd, lval, lfrom, uval,
         if not abs(d) > PIVOT_FLOOR * abs(data[dsrc[k]]):
             return 1
         inv = 1.0 / d
+        u0 = up[k]
+        nu = up[k + 1] - u0
+        for ui in range(nu):
+            row[ui] = a[upos[u0 + ui]]
         for li in range(lp[k], lp[k + 1]):
             p = lpos[li]
             m = a[p] * inv
             a[p] = m
-            for ui in range(up[k], up[k + 1]):
-                a[upd[t]] -= m * a[upos[ui]]
-                t += 1
+            for ui in range(nu):
+                a[upd[t + ui]] -= m * row[ui]
+            t += nu
     for k in range(len(diag)):
         dinv[k] = 1.0 / a[diag[k]]
     for e in range(len(lfrom)):

@@ -24,7 +24,7 @@ def _factor_and_solve(plan, m, b):
     a = np.zeros(plan["n_fill"][0])
     lval, uval, dinv = np.zeros(len(plan["lfrom"])), np.zeros(len(plan["upos"])), np.zeros(n)
     keys = ("src", "diag", "dsrc", "lp", "lpos", "up", "upos", "upd")
-    flag = sparselu.factor(data, a, *(plan[k] for k in keys), lval, plan["lfrom"], uval, dinv)
+    flag = sparselu.factor(data, a, *(plan[k] for k in keys), lval, plan["lfrom"], uval, dinv, np.empty(n))
     x = np.empty(n)
     keys = ("order", "lrp", "lcol", "up", "ucol")
     sparselu.solve(lval, uval, dinv, b, x, np.empty(n), *(plan[k] for k in keys))
