@@ -122,14 +122,11 @@ PARAMS = (
     FC_BETA0,
     FC_B1,
     FC_P_REF,
-    FC_RHO0,
     FC_NEG_INV_B1,
-    FC_BR,
     FC_BR_RHO,
     FC_BETA0_RHO,
     FC_B1_M1,
     FC_GAS_COEFF,
-    FC_AIR_N,
     FC_GAS_H_REF,
     FC_GAS_COEFF_PATM,
     FC_AIR_N_NM1,
@@ -143,7 +140,7 @@ PARAMS = (
     FC_INV_N,
     FC_LOG_PATM_N,  # log(p_atm)/n
     FC_N,
-) = range(27)
+) = range(24)
 
 
 @law
@@ -253,9 +250,9 @@ class Fluid:
         b1 = self.bulk_modulus_slope
         pr = self.reference_pressure
         br = self.bulk_modulus + b1 * pr
-        c[FC_BETA0], c[FC_B1], c[FC_P_REF], c[FC_RHO0] = self.bulk_modulus, b1, pr, self.density
+        c[FC_BETA0], c[FC_B1], c[FC_P_REF] = self.bulk_modulus, b1, pr
         c[FC_BETA0_RHO] = self.bulk_modulus / self.density
-        c[FC_BR], c[FC_BR_RHO], c[FC_INV_RHO0] = br, br / self.density, 1.0 / self.density
+        c[FC_BR_RHO], c[FC_INV_RHO0] = br / self.density, 1.0 / self.density
         if b1 != 0.0:
             c[FC_LIQUID] = 1.0 if abs(b1 - 1.0) < 1e-9 else 2.0
             c[FC_NEG_INV_B1], c[FC_B1_M1], c[FC_B1_BR] = -1.0 / b1, b1 - 1.0, b1 / br
@@ -270,7 +267,7 @@ class Fluid:
         if a > 0:
             n = self.air_polytropic_index
             v_atm = float(liquid_properties(P_ATM, c)[0])
-            c[FC_AIR], c[FC_AIR_ISO], c[FC_AIR_N] = 1.0, 1.0 if n == 1.0 else 0.0, n
+            c[FC_AIR], c[FC_AIR_ISO] = 1.0, 1.0 if n == 1.0 else 0.0
             c[FC_INV_N], c[FC_LOG_PATM_N] = 1.0 / n, np.log(P_ATM) / n
             c[FC_GAS_COEFF] = a / (1.0 - a) * v_atm
             c[FC_GAS_COEFF_PATM] = c[FC_GAS_COEFF] * P_ATM

@@ -434,12 +434,8 @@ def _lu(u, k):
 
 @cfunc(types.int32(types.voidptr), nopython=True, cache=True)
 def lu_none_cb(ls):
-    """SUNLinSolInitialize, SUNLinSolFree (the solver is freed as a band solver, see close())."""
-    return 0
-
-
-@cfunc(types.int32(types.voidptr), nopython=True, cache=True)
-def lu_lastflag_cb(ls):
+    """SUNLinSolInitialize, SUNLinSolLastFlag, SUNLinSolFree: nothing to do, no failure to report
+    (the solver is freed as a band solver, see close())."""
     return 0
 
 
@@ -880,7 +876,7 @@ class NativeCvodeStepper(SegmentOutputs):
             Initialize=cbs.lu_none_cb,
             Setup=cbs.lu_setup_cb,
             Solve=cbs.lu_solve_cb,
-            LastFlag=cbs.lu_lastflag_cb,
+            LastFlag=cbs.lu_none_cb,
             Space=cbs.lu_space_cb,
             Free=cbs.lu_none_cb,
         )

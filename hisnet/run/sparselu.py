@@ -93,19 +93,20 @@ def plan(rows, cols, n: int) -> dict[str, np.ndarray]:
         hk = higher[k]
         for a in hk:
             higher[a] |= {j for j in hk if j > a}
+    higher = [sorted(h) for h in higher]
     # filled storage: for each k the diagonal, then column k of L below it, then row k of U right of it
     place = {}
     for k in range(n):
         place[(k, k)] = len(place)
-        for i in sorted(higher[k]):
+        for i in higher[k]:
             place[(i, k)] = len(place)
-        for j in sorted(higher[k]):
+        for j in higher[k]:
             place[(k, j)] = len(place)
     diag = np.array([place[(k, k)] for k in range(n)], dtype=np.int64)
     lp, up = [0], [0]
     lpos, upos, ucol, upd = [], [], [], []
     for k in range(n):
-        hk = sorted(higher[k])
+        hk = higher[k]
         for i in hk:
             lpos.append(place[(i, k)])
             for j in hk:
@@ -118,7 +119,7 @@ def plan(rows, cols, n: int) -> dict[str, np.ndarray]:
     # L row by row (for the forward substitution): row i's entries (i, k), k < i, in order of k
     lower_of = [[] for _ in range(n)]
     for k in range(n):
-        for i in sorted(higher[k]):
+        for i in higher[k]:
             lower_of[i].append(k)
     lrp = np.cumsum([0] + [len(r) for r in lower_of])
     lcol = [k for r in lower_of for k in r]
