@@ -28,7 +28,7 @@ metadata.
 ``circuit_name``, ``scenario``, ``scenario_settings`` (``end_time``, ``output_interval``, s; ``start``:
 ``rest``, ``steady`` or ``y0``, a state given to :func:`~hisnet.run.solve.simulate`),
 ``hisnet_version``, ``solver_settings`` (``method``, ``rtol``, ``atol_scale``, ``max_step``, ``max_order``,
-``backend``, ``linear_solver``, ``steps_per_cycle``),
+``backend``, ``linear_solver``, ``steps_per_cycle``, ``trace_steps``),
 ``n_states``, ``node_types`` (node name -> YAML type), ``corners``, ``warnings`` (the circuit's
 warnings, then the run's hard-physics events: :mod:`hisnet.run.events`), ``events`` (those events as
 data: ``kind``, ``path``, ``time``, ``message``), ``created`` (UTC, ISO 8601) and ``run_id``.
@@ -263,6 +263,7 @@ class Result:
                 "backend": options.backend,
                 "linear_solver": options.linear_solver,
                 "steps_per_cycle": options.steps_per_cycle,
+                "trace_steps": options.trace_steps,
             },
             "n_states": system.n_states,
             "node_types": {name: el.type for name, el in circuit.nodes.items()},
@@ -306,6 +307,8 @@ class Result:
             for k in ("method", "nfev", "njev", "nlu", "steps", "wall_s", "success", "status", "message", "t_reached")
             if k in self.solver
         }
+        if self.solver.get("step_limits"):
+            solver["step_limits"] = self.solver["step_limits"]
         return {"channels": chans, "solver": solver, "meta": self.meta}
 
     # -- files ----------------------------------------------------------------------------------------

@@ -127,6 +127,9 @@ def _print_run_summary(result, out) -> None:
         + f"wall {s['wall_s']:.2f} s",
         file=out,
     )
+    limits = s.get("step_limits") or {}
+    if limits.get("traced_steps"):
+        print(_step_limits_text(limits), file=out)
     inv = s.get("invariants") or {}
     if "mass_error" in inv:
         energy = inv.get("energy_residual")
@@ -143,6 +146,22 @@ def _print_run_summary(result, out) -> None:
             f"from t = {times} s (hisnet/run/solve.py, _MassGuard)",
             file=out,
         )
+
+
+def _step_limits_text(limits: dict, top: int = 5) -> str:
+    """The summary's lines on which states limited the steps (``solver.trace_steps``,
+    :func:`hisnet.run.solve.step_limits`)."""
+    n = limits["traced_steps"]
+    head = f"  steps limited by (of {n} traced"
+    head += f", {limits['untraced_steps']} not traced" if limits.get("untraced_steps") else ""
+    head += f"; {limits['at_max_step']:.1%} at the largest step):"
+    rows = [
+        f"    {st['share']:6.1%}  {st['state']}  (median step {st['median_step'] * 1e6:.3g} us, "
+        f"t = {st['from']:.4g} to {st['to']:.4g} s)"
+        for st in limits["states"][:top]
+    ]
+    kinds = ", ".join(f"{k} {v:.1%}" for k, v in limits.get("kinds", {}).items())
+    return "\n".join([head, *rows, f"    by kind of state: {kinds}"])
 
 
 def _parse_overrides(items: list[str] | None) -> dict:

@@ -187,6 +187,8 @@ def _dimension_text(p: Param) -> str:
         return "one of " + ", ".join(f"`{c}`" for c in p.choices)
     if p.dimension == "int":
         return "integer" + "".join(f" or `{c}`" for c in p.choices)
+    if p.dimension == "bool":
+        return "`true` or `false`"
     if p.dimension == "str":
         return "name"
     if p.dimension == "node":
@@ -212,6 +214,8 @@ def _default_text(p: Param) -> str:
         return "unbounded"
     if isinstance(d, str):
         return f"`{d}`"
+    if isinstance(d, bool):
+        return f"`{str(d).lower()}`"
     if p.dimension in units.DIMENSIONS:
         return f"`{format_quantity(float(d), p.dimension)}`"
     return f"`{d}`"
@@ -250,6 +254,8 @@ def example_of(p: Param, section: str = "") -> str:
         return "`left`"
     if p.dimension == "int":
         return f"`{p.default if not p.required else 1}`"
+    if p.dimension == "bool":
+        return "`true`"
     if not p.required and p.default is not None and not (isinstance(p.default, float) and math.isinf(p.default)):
         return _default_text(p)
     ex = units.example_unit(p.dimension)

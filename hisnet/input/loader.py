@@ -99,6 +99,13 @@ SOLVER_PARAMS = (
         default="auto",
         choices=("auto", "python"),
     ),
+    Param(
+        "trace_steps",
+        "bool",
+        "record which state limited each of CVODE's steps (where CVODE is driven from C; the run is the "
+        "same, slower): the run's summary and `solver.step_limits` list them",
+        default=False,
+    ),
 )
 TOP_KEYS = {
     "name": "circuit name",
@@ -410,6 +417,20 @@ class _Reader:
                     expected="an integer",
                     found=describe(raw),
                     hint=f"write a whole number without a unit{named}, e.g. `{p.name}: {_int_example(p)}`",
+                )
+                return None
+            out = raw
+        elif dim == "bool":
+            if not isinstance(raw, bool):
+                self.issue(
+                    "schema",
+                    full,
+                    f"expected true or false, got {describe(raw)}",
+                    m,
+                    key,
+                    expected="true or false",
+                    found=describe(raw),
+                    hint=f"write `{p.name}: true` or `{p.name}: false`",
                 )
                 return None
             out = raw

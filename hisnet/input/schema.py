@@ -94,6 +94,8 @@ def param_schema(p: Param) -> dict:
             }
     elif dim == "choice":
         out = {"enum": list(p.choices), "description": p.doc}
+    elif dim == "bool":
+        out = {"type": "boolean", "description": p.doc}
     else:  # str, node
         out = {"type": "string", "minLength": 1, "description": p.doc}
     if not p.required and p.default is not None and dim not in ("load",):

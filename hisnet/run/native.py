@@ -53,6 +53,7 @@ import numpy as np
 #: CVODE's constants (cvode.h)
 CV_BDF = 2
 CV_NORMAL = 1
+CV_ONE_STEP = 2
 CV_SUCCESS = 0
 CV_TSTOP_RETURN = 1
 
@@ -211,6 +212,10 @@ class _Sundials:
         fn(cv, "CVodeGetNumJacEvals", I, P, PL)
         fn(cv, "CVodeGetNumLinSolvSetups", I, P, PL)
         fn(cv, "CVodeGetReturnFlagName", ctypes.c_char_p, L)
+        fn(cv, "CVodeGetEstLocalErrors", I, P, P)
+        fn(cv, "CVodeGetErrWeights", I, P, P)
+        fn(cv, "CVodeGetLastStep", I, P, ctypes.POINTER(D))
+        fn(cv, "CVodeGetCurrentTime", I, P, ctypes.POINTER(D))
         fn(cv, "CVodeFree", None, ctypes.POINTER(P))
         self.data_offset = self._data_offset()
 
@@ -831,6 +836,15 @@ class NativeCvodeStepper(SegmentOutputs):
         self._batch_y = np.empty((BATCH, n))
         self._batch_n = 0
         self._pending = None  # what stopped the last batch early: a failed CVode's flag, or a non-finite state
+        #: with ``opts.trace_steps``: each step's end time, size and the state (system index) whose
+        #: weighted local error was the largest (:meth:`_traced`)
+        self.trace = None
+        if getattr(opts, "trace_steps", False):
+            self.trace = ([], [], [])
+            self._ele, self._ewt = self._vector(np.zeros(n)), self._vector(np.zeros(n))
+            self._ele_view = np.ctypeslib.as_array(lib.N_VGetArrayPointer(self._ele), shape=(n,))
+            self._ewt_view = np.ctypeslib.as_array(lib.N_VGetArrayPointer(self._ewt), shape=(n,))
+            self._scratch = np.empty(n)
 
     def _sparse_matrix(self, lu, keep) -> int:
         """The SUNDIALS sparse matrix (CSC) that CVODE forms M = I - gamma*J in, on the structure
@@ -937,7 +951,10 @@ class NativeCvodeStepper(SegmentOutputs):
         try:
             while j < BATCH:
                 target = targets[self._next]
-                flag = lib.CVode(mem, target, out, ctypes.byref(tret), CV_NORMAL)
+                if self.trace is None:
+                    flag = lib.CVode(mem, target, out, ctypes.byref(tret), CV_NORMAL)
+                else:
+                    flag = self._traced(target)
                 if flag < 0:
                     if j == 0:
                         return self._report(flag)
@@ -963,6 +980,36 @@ class NativeCvodeStepper(SegmentOutputs):
         self._batch_n = j
         self._set(float(bt[j - 1]), by[j - 1].copy())
         return None
+
+    def _traced(self, target: float) -> int:
+        """What ``CVode(..., target, CV_NORMAL)`` does, one step at a time, each step recorded in
+        :attr:`trace`: CVODE steps (``CV_ONE_STEP``) until its time passes ``target`` and the state at
+        ``target`` is interpolated (``CVodeGetDky``), as CVODE's normal mode does; the steps are
+        CVODE's own, so the run is the untraced one, bit for bit. After each step the state whose
+        estimated local error, weighted as CVODE's error test weighs it (``CVodeGetEstLocalErrors``
+        times ``CVodeGetErrWeights``), is the largest is the one that limited the step."""
+        lib, mem, out, tret = self._lib, self._mem, self._out, self._tret
+        now, h = ctypes.c_double(), ctypes.c_double()
+        times, sizes, who = self.trace
+        z, perm = self._scratch, self._perm
+        while True:
+            lib.CVodeGetCurrentTime(mem, ctypes.byref(now))
+            if now.value >= target:
+                break
+            flag = lib.CVode(mem, target, out, ctypes.byref(tret), CV_ONE_STEP)
+            if flag < 0:
+                return flag
+            lib.CVodeGetEstLocalErrors(mem, self._ele)
+            lib.CVodeGetErrWeights(mem, self._ewt)
+            lib.CVodeGetLastStep(mem, ctypes.byref(h))
+            np.multiply(self._ele_view, self._ewt_view, out=z)
+            np.abs(z, out=z)
+            times.append(tret.value)
+            sizes.append(h.value)
+            who.append(int(perm[int(np.argmax(z))]))
+        flag = lib.CVodeGetDky(mem, target, 0, out)
+        tret.value = target
+        return flag if flag < 0 else CV_SUCCESS
 
     def _report(self, flag, t=None, y=None):
         """The end of a batch that :meth:`step` deferred: CVODE's failure (its message), the

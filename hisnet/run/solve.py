@@ -89,7 +89,9 @@ class SolverOptions:
     ``band``; ``band``: LU of a band after reordering the states, see :func:`band_order`;
     ``dense``). ``steps_per_cycle`` bounds CVODE's step to that
     fraction of the period of the vehicle's fastest mechanical mode (:func:`cycle_step`; 0: no
-    bound besides ``max_step``).
+    bound besides ``max_step``). ``trace_steps`` records which state limited each of CVODE's
+    steps where CVODE is driven from C (:func:`step_limits`; the run is the same, slower by the
+    Python in each step), into ``RunStats.step_limits``.
     """
 
     method: str = "CVODE"
@@ -101,6 +103,7 @@ class SolverOptions:
     linear_solver: str = "auto"
     steps_per_cycle: float = 80.0
     callbacks: str = "auto"
+    trace_steps: bool = False
 
     @classmethod
     def from_circuit(cls, circuit, **overrides) -> SolverOptions:
@@ -114,6 +117,7 @@ class SolverOptions:
             "linear_solver",
             "steps_per_cycle",
             "callbacks",
+            "trace_steps",
         )
         base = {k: circuit.solver[k] for k in keys if k in circuit.solver}
         base.update({k: v for k, v in overrides.items() if v is not None})
@@ -139,6 +143,8 @@ class RunStats:
     t_reached: float = 0.0
     #: how well the run kept its invariants (see :func:`check_invariants`)
     invariants: dict = field(default_factory=dict)
+    #: with ``SolverOptions.trace_steps``: which states limited the steps (:func:`step_limits`)
+    step_limits: dict = field(default_factory=dict)
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -615,6 +621,9 @@ def integrate_scenario(system, scenario, options: SolverOptions | None = None, y
         stats.status = "interrupted"
         stats.message = f"interrupted by the user at t = {pos['t']:.6g} s"
     stats.wall_s = _time.perf_counter() - t0_wall
+    if opts.trace_steps:
+        bound = min(opts.max_step, cycle_step(system, opts.steps_per_cycle))
+        stats.step_limits = step_limits(system.layout, *stats.__dict__.get("_trace", ([], [], [])), stats.steps, bound)
     filled = pos["filled"]
     stats.t_reached = float(grid[filled - 1]) if stats.status != "success" else scenario.end_time
     if filled > 0:
@@ -946,8 +955,73 @@ class _NonFinite(ArithmeticError):
         return f"the rates stayed non-finite over {NON_FINITE_TRIES} tries with ever smaller steps"
 
 
+#: states :func:`step_limits` lists, those that limited the most steps first
+STEP_LIMITS_TOP = 10
+
+
+def step_limits(layout, times, sizes, who, steps: int, max_step: float = np.inf, top: int = STEP_LIMITS_TOP) -> dict:
+    """Which states limited a run's steps, from the trace of :meth:`hisnet.run.native.NativeCvodeStepper._traced`
+    (each accepted step's end time, size and the system index of the state whose weighted local
+    error was the largest): ``traced_steps`` and ``untraced_steps`` (those of segments CVODE did
+    not take from C, of ``steps`` in all), ``median_step`` (s), ``at_max_step`` (the share of the
+    traced steps as long as ``max_step``, the run's bound, :func:`cycle_step` included: the bound
+    limited those, not the error), ``kinds`` (each state kind's share of the traced steps that
+    the error limited, ``lift_rate`` for the spools' rates, largest first) and ``states``, the ``top`` states that
+    limited the most of them, each with its ``steps``, ``share`` (of all traced steps),
+    ``median_step`` and ``from``/``to``, the 5th and 95th percentiles of the times of those steps
+    (where it limited them).
+
+    Why: the steps of a run follow its fastest events (a spool chattering on its seat, a valve
+    closing into a line), and those are seldom where one would guess. CVODE's error test passes
+    a step when the weighted RMS norm of its local error estimate is at most one; the state
+    contributing the largest term is the one a smaller error there would have let the step grow
+    for."""
+    t = np.asarray(times, dtype=float)
+    h = np.asarray(sizes, dtype=float)
+    w = np.asarray(who, dtype=np.int64)
+    n = len(t)
+    out = {
+        "traced_steps": n,
+        "untraced_steps": max(int(steps) - n, 0),
+        "median_step": None,
+        "at_max_step": 0.0,
+        "kinds": {},
+        "states": [],
+    }
+    if n == 0:
+        return out
+    out["median_step"] = float(np.median(h))
+    bounded = h >= max_step * (1.0 - 1e-9)
+    out["at_max_step"] = float(bounded.mean())
+    t, h, w = t[~bounded], h[~bounded], w[~bounded]
+    kinds = np.asarray(layout.kinds)[w]
+    names, counts = np.unique(kinds, return_counts=True)
+    out["kinds"] = {str(k): float(c / n) for k, c in sorted(zip(names, counts), key=lambda kc: -kc[1])}
+    per_state = np.bincount(w, minlength=len(layout.names))
+    for i in np.argsort(-per_state, kind="stable")[:top]:
+        if per_state[i] == 0:
+            break
+        mine = w == i
+        lo, hi = np.percentile(t[mine], [5.0, 95.0])
+        out["states"].append(
+            {
+                "state": layout.names[i],
+                "steps": int(per_state[i]),
+                "share": float(per_state[i] / n),
+                "median_step": float(np.median(h[mine])),
+                "from": float(lo),
+                "to": float(hi),
+            }
+        )
+    return out
+
+
 def _count(stats: RunStats, solver) -> None:
     if solver is not None:
+        trace = getattr(solver, "trace", None)
+        if trace is not None:
+            for kept, new in zip(stats.__dict__.setdefault("_trace", ([], [], [])), trace):
+                kept.extend(new)
         stats.nfev += solver.nfev + getattr(solver, "nfev_outside", 0)
         if isinstance(solver, _CVODE_STEPPERS):
             stats.steps += solver.steps

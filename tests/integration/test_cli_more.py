@@ -243,3 +243,20 @@ def test_progress_bar_waits_then_throttles():
     silent = Progress(3.0, io.StringIO(), clock=FakeClock())
     silent.close()
     assert silent.stream.getvalue() == ""
+
+
+def test_a_traced_run_says_which_states_limited_its_steps_and_saves_them(halfcar_path, tmp_path):
+    out = tmp_path / "traced"
+    code, stdout, stderr = run_cli(
+        "run", halfcar_path, "-s", "roll_50kNm", "--end-time", "0.3", "--out", out, "--set", "solver.trace_steps=true",
+    )  # fmt: skip
+    assert code == EXIT_OK, stderr
+    saved = json.loads((out / "summary.json").read_text())["solver"]
+    limits = saved["step_limits"]
+    assert limits["traced_steps"] == saved["steps"] > 0
+    state_names = hisnet.assemble(hisnet.load(halfcar_path)).layout.names
+    lines = stdout[stdout.index("steps limited by") :].splitlines()
+    assert f"of {saved['steps']} traced" in lines[0]
+    for row, entry in zip(lines[1:], limits["states"][:5]):
+        assert entry["state"] in state_names and entry["state"] in row and f"{entry['share']:.1%}" in row
+    assert lines[6].strip().startswith("by kind of state:")

@@ -306,6 +306,17 @@ def test_override_is_validated_like_the_file():
     assert "override path not found at 'acx'" in info.value.first.message
 
 
+def test_a_switch_takes_true_or_false_and_nothing_else():
+    text = SMALL + "solver:\n  trace_steps: yes please\n"
+    with pytest.raises(SchemaError) as info:
+        hisnet.loads(text)
+    issue = info.value.first
+    assert issue.path == "solver.trace_steps" and issue.line == line_of(text, "trace_steps")
+    assert issue.expected == "true or false" and "yes please" in issue.found
+    assert hisnet.loads(SMALL + "solver:\n  trace_steps: true\n").solver["trace_steps"] is True
+    assert hisnet.loads(SMALL).solver.get("trace_steps", False) is False
+
+
 def test_override_through_an_anchor_changes_only_its_path():
     base = hisnet.loads(HALFCAR_TEXT)
     c = hisnet.loads(HALFCAR_TEXT, overrides={"edges.v_left_top.forward.cracking_pressure": "2 MPa"})

@@ -180,3 +180,49 @@ def test_roads_the_callbacks_cannot_read_keep_python(full):
     assert native.pack_road(full.circuit.scenario("hump_profile_8ms"), corners) is None  # a measured profile
     assert native.pack_road(full.circuit.scenario("warp"), corners) is None  # raised-cosine ramps
     assert native.pack_road(full.circuit.scenario("roll_100kNm"), corners) is None  # no road at all
+
+
+def test_a_traced_run_is_the_untraced_one_and_records_each_step_once(half):
+    """``trace_steps`` steps CVODE one step at a time and interpolates the output times as its
+    normal mode does: the same run to the last bit. Every step is in the trace once: their sizes
+    add up to the time integrated, and the summary's shares to one."""
+    sc = half.circuit.scenario("roll_50kNm")
+    sc.end_time = 0.4
+    t0, y0, st0 = integrate_scenario(half, sc, SolverOptions())
+    t1, y1, st1 = integrate_scenario(half, sc, SolverOptions(trace_steps=True))
+    assert st0.success and st1.success
+    np.testing.assert_array_equal(t0, t1)
+    np.testing.assert_array_equal(y0, y1)
+    assert st1.steps == st0.steps and st1.nfev == st0.nfev
+    times, sizes, who = st1._trace
+    assert len(times) == st1.steps and np.all(np.diff(times) > 0)
+    assert abs(sum(sizes) - sc.end_time) < 1e-9 * sc.end_time
+    limits = st1.step_limits
+    assert limits["traced_steps"] == st1.steps and limits["untraced_steps"] == 0
+    assert abs(limits["at_max_step"] + sum(limits["kinds"].values()) - 1.0) < 1e-12
+    assert sum(s["steps"] for s in limits["states"]) <= st1.steps
+    assert all(a["steps"] >= b["steps"] for a, b in zip(limits["states"], limits["states"][1:]))
+    assert not st0.step_limits  # untraced: nothing recorded
+
+
+def test_the_trace_names_the_spool_that_chatters_on_a_cavitating_chamber(full):
+    """Two detectors that share nothing: the run's event scan (hisnet.run.events) sees from the
+    pressures that the full car's roll pulse opens cavities; CVODE's weighted local errors say
+    which state limited each step. The state that limited the most steps is the lift rate of a
+    spool of a damper valve on a chamber that cavitated, and it limited them after that cavity
+    opened: the refill spool chattering on its seat while the cavity fills."""
+    sc = full.circuit.scenario("roll_100kNm")
+    sc.end_time = 0.4
+    result = solve.simulate(full, sc, SolverOptions(trace_steps=True))
+    assert result.success
+    cavities = {e["path"].split(".", 1)[1]: e["time"] for e in result.meta["events"] if e["kind"] == "cavitation"}
+    assert cavities
+    top = result.solver["step_limits"]["states"][0]
+    assert top["state"].startswith("valve.") and top["state"].endswith(".lift.dot")
+    valve = top["state"].split(".")[1]
+    ends = {full.circuit.edges[valve].values[k] for k in ("from", "to")}
+    assert full.circuit.edges[valve].type == "damper_valve"
+    chamber = ends & set(cavities)
+    assert chamber, f"{valve} joins {ends}, none of which cavitated ({sorted(cavities)})"
+    assert top["from"] >= min(cavities[c] for c in chamber) - 0.005
+    assert top["share"] > 0.25  # one spool, a quarter and more of the run's steps
