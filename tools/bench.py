@@ -27,13 +27,14 @@ run; SUNDIALS' own C arrays are not traced), the ratio to the baseline, and the 
 variant's first-peak roll, wheel displacement and chamber pressures against a tight-tolerance
 reference of the same physics (CVODE at rtol 1e-8 and 200 steps per period).
 
-Two studies write their own sections of docs/benchmarks.md and leave the rest of it as it is (the
+These studies write their own sections of docs/benchmarks.md and leave the rest of it as it is (the
 full run keeps their sections too):
 
     python tools/bench.py --scaling            # wall time, rhs calls, steps against size (minutes)
     python tools/bench.py --pipe-models        # each pipe model on the paper's transients (~20 min)
     python tools/bench.py --ride               # the full car on a class C road for 60 s (an hour and more)
     python tools/bench.py --steps-per-cycle    # each case's steps at steps_per_cycle 20 to 80 (minutes)
+    python tools/bench.py --step-limits        # which states limit the steps of each case and the ride (minutes)
 
 ``--scaling`` runs the half car's roll pulse with 4 to 64 segments per pipe, and the half car, the
 full car and the three-axle car (circuits/triaxle.yaml) at their shipped 4 segments, each to
@@ -48,6 +49,7 @@ steps; then, unless ``--end-time`` is given, every paper figure of ``tools/repro
 from __future__ import annotations
 
 import argparse
+import copy
 import json
 import os
 import platform
@@ -838,6 +840,8 @@ def main(argv=None) -> int:
         "--steps-per-cycle", action="store_true", help="only the steps against steps_per_cycle (own section)"
     )
     ap.add_argument("--steps-per-cycle-values", default="20,30,40,50,60,70,80", help="the settings it runs")
+    ap.add_argument("--step-limits", action="store_true", help="only which states limit the steps (own section)")
+    ap.add_argument("--step-limits-ride-end-time", type=float, default=5.0, help="simulated seconds of its ride run")
     ap.add_argument("--reference-rtol", type=float, default=1e-8, help="tolerance of the accuracy reference")
     ap.add_argument("--out", default=str(ROOT / "docs" / "benchmarks.md"))
     ap.add_argument("--json", help="also write the raw numbers here")
@@ -854,6 +858,8 @@ def main(argv=None) -> int:
         return ride_study(args, command.strip())
     if args.steps_per_cycle:
         return steps_per_cycle_study(args, command.strip())
+    if args.step_limits:
+        return step_limits_study(args, command.strip())
     if args.scaling or args.pipe_models:
         return studies(args, command.strip())
     results = []
@@ -1081,6 +1087,101 @@ def studies(args, command: str) -> int:
         }
     if args.json:
         Path(args.json).write_text(json.dumps(raw, indent=2, default=str))
+    print(f"wrote {out}")
+    return 0
+
+
+STEP_LIMITS_HEADING = "## Which states limit the steps (`--step-limits`)"
+#: output interval of the runs that count a spool's openings (a 1 kHz chatter: 50 samples a period)
+OPENINGS_INTERVAL = 20e-6
+#: the longest stretch of a record whose openings are counted (s), from where the spool began to limit
+OPENINGS_SPAN = 0.5
+
+
+def spool_openings_in(system, scenario, lift: str, t0: float, t1: float, rtol: float) -> int:
+    """How often the spool whose lift state is ``lift`` left its seat (its lift rising through
+    zero) between ``t0`` and ``t1``, with outputs every :data:`OPENINGS_INTERVAL`, at ``rtol``."""
+    sc = copy.deepcopy(scenario)
+    sc.end_time, sc.output_interval = t1, OPENINGS_INTERVAL
+    opts = SolverOptions.from_circuit(system.circuit, rtol=rtol, atol_scale=min(rtol, 1e-4))
+    t, Y, st = integrate_scenario(system, sc, opts)
+    if not st.success:
+        raise RuntimeError(f"counting the openings of {lift} failed: {st.message}")
+    x = Y[t >= t0, system.index(lift)]
+    return int(np.sum((x[:-1] <= 0.0) & (x[1:] > 0.0)))
+
+
+def step_limits_study(args, command: str) -> int:
+    """--step-limits: each default case and the ride (``--step-limits-ride-end-time`` of it) traced
+    (``trace_steps``, :func:`hisnet.run.solve.step_limits`): the share of its steps each kind of
+    state and its top states limited, and, where a spool limited the most, how often that spool
+    left its seat over the stretch it limited, at the circuit's tolerance and at rtol 1e-6 (the
+    same count at both: the chatter is the model's, not the integrator's)."""
+    out = Path(args.out)
+    before = os.getloadavg()
+    cases = {name: CASES[name] for name in args.cases.split(",") if name}
+    cases["fullcar road_class_c_20ms"] = RIDE_CASE
+    lines = [STEP_LIMITS_HEADING, ""]
+    chatter = []
+    for name, (path, scen) in cases.items():
+        circuit = hisnet.load(ROOT / path, overrides=CASE_OVERRIDES.get(name))
+        system = hisnet.assemble(circuit)
+        scenario = circuit.scenario(scen)
+        if name == "fullcar road_class_c_20ms":
+            scenario.end_time = args.step_limits_ride_end_time
+        print(f"== step limits: {name} to t = {scenario.end_time:g} s", flush=True)
+        opts = SolverOptions.from_circuit(circuit, trace_steps=True)
+        _, _, st = integrate_scenario(system, scenario, opts)
+        if not st.success:
+            raise RuntimeError(f"{name} failed: {st.message}")
+        lim = st.step_limits
+        kinds = ", ".join(f"{k} {v:.1%}" for k, v in lim["kinds"].items() if v >= 0.0005)
+        lines += [
+            f"**{name}** (to t = {scenario.end_time:g} s): {st.steps} steps, {lim['at_max_step']:.1%} of them "
+            f"at the largest step; the error limited the others, by kind of state: {kinds}.",
+            "",
+            "| state | share of the steps | median step (us) | where (5th to 95th percentile of their times, s) |",
+            "|---|---|---|---|",
+            *[
+                f"| `{e['state']}` | {e['share']:.1%} | {e['median_step'] * 1e6:.3g} "
+                f"| {e['from']:.4g} to {e['to']:.4g} |"
+                for e in lim["states"][:5]
+            ],
+            "",
+        ]
+        top = lim["states"][0] if lim["states"] else None
+        if top and top["state"].endswith(".lift.dot"):
+            lift = top["state"][: -len(".dot")]
+            t0, t1 = top["from"], min(top["to"], top["from"] + OPENINGS_SPAN)
+            counts = [spool_openings_in(system, scenario, lift, t0, t1, r) for r in (opts.rtol, 1e-6)]
+            chatter.append(
+                f"| {name} | `{lift}` | {t0:.4g} to {t1:.4g} | {counts[0]} | {counts[1]} | "
+                f"{counts[0] / (t1 - t0):.0f} |"
+            )
+            print(f"   {lift}: {counts} openings in {t0:.4g}..{t1:.4g} s", flush=True)
+    load = load_text(before, os.getloadavg())
+    head = [
+        STEP_LIMITS_HEADING,
+        "",
+        f"Reproduce: `{command}`. Each run traced (`solver.trace_steps`, `hisnet.run.solve.step_limits`): after "
+        "each of CVODE's steps, the state whose estimated local error, weighted as CVODE's error test weighs "
+        "it, is the largest; a step as long as the run's bound (`steps_per_cycle`) counts as the bound's; "
+        f"one run each; {load}.",
+        "",
+    ]
+    lines = head + lines[2:]
+    if chatter:
+        lines += [
+            "Where a spool limited the most steps: how often it left its seat over the stretch where it "
+            f"limited them (at most {OPENINGS_SPAN:g} s of it), outputs every {OPENINGS_INTERVAL * 1e6:g} us, at "
+            "the circuit's tolerance and at rtol 1e-6:",
+            "",
+            "| case | spool | stretch (s) | openings, default | openings, rtol 1e-6 | openings per second |",
+            "|---|---|---|---|---|---|",
+            *chatter,
+            "",
+        ]
+    put_section(out, STEP_LIMITS_HEADING, lines)
     print(f"wrote {out}")
     return 0
 
