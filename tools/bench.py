@@ -1121,8 +1121,7 @@ def step_limits_study(args, command: str) -> int:
     before = os.getloadavg()
     cases = {name: CASES[name] for name in args.cases.split(",") if name}
     cases["fullcar road_class_c_20ms"] = RIDE_CASE
-    lines = [STEP_LIMITS_HEADING, ""]
-    chatter = []
+    body, chatter = [], []
     for name, (path, scen) in cases.items():
         circuit = hisnet.load(ROOT / path, overrides=CASE_OVERRIDES.get(name))
         system = hisnet.assemble(circuit)
@@ -1136,7 +1135,7 @@ def step_limits_study(args, command: str) -> int:
             raise RuntimeError(f"{name} failed: {st.message}")
         lim = st.step_limits
         kinds = ", ".join(f"{k} {v:.1%}" for k, v in lim["kinds"].items() if v >= 0.0005)
-        lines += [
+        body += [
             f"**{name}** (to t = {scenario.end_time:g} s): {st.steps} steps, {lim['at_max_step']:.1%} of them "
             f"at the largest step; the error limited the others, by kind of state: {kinds}.",
             "",
@@ -1160,7 +1159,7 @@ def step_limits_study(args, command: str) -> int:
             )
             print(f"   {lift}: {counts} openings in {t0:.4g}..{t1:.4g} s", flush=True)
     load = load_text(before, os.getloadavg())
-    head = [
+    lines = [
         STEP_LIMITS_HEADING,
         "",
         f"Reproduce: `{command}`. Each run traced (`solver.trace_steps`, `hisnet.run.solve.step_limits`): after "
@@ -1168,8 +1167,8 @@ def step_limits_study(args, command: str) -> int:
         "it, is the largest; a step as long as the run's bound (`steps_per_cycle`) counts as the bound's; "
         f"one run each; {load}.",
         "",
+        *body,
     ]
-    lines = head + lines[2:]
     if chatter:
         lines += [
             "Where a spool limited the most steps: how often it left its seat over the stretch where it "

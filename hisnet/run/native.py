@@ -30,6 +30,10 @@ with ``linear_solver`` ``auto`` against ``band``, medians of 11 to 21 alternatin
 accuracy: 18,935 steps against 18,972), half car ``roll_50kNm`` 0.138 s against 0.145 s, full car
 air-free 0.471 s against 0.656 s, and 2 s of the class C ride 2.71 s against 3.60 s.
 
+With ``trace_steps`` a stepper takes CVODE's steps one at a time (:meth:`NativeCvodeStepper._traced`)
+and records after each which state's weighted local error was the largest, for
+:func:`hisnet.run.solve.step_limits`: the same integration, slower by the Python of each step.
+
 The callbacks read CVODE's vectors through the serial N_Vector's layout (its content pointer, then
 the data pointer after the length and ownership flag: SUNDIALS 6 and 7), which :func:`available`
 checks against ``N_VGetArrayPointer`` before any run. A non-finite rate makes the right-hand side
