@@ -130,6 +130,12 @@ def _print_run_summary(result, out) -> None:
     limits = s.get("step_limits") or {}
     if limits.get("traced_steps"):
         print(_step_limits_text(limits), file=out)
+    elif limits.get("untraced_steps"):
+        print(
+            "  steps limited by: not traced: every segment of this run ran through scikit-sundae's Python "
+            "callbacks (inputs that change within a segment), which do not expose CVODE's local errors",
+            file=out,
+        )
     inv = s.get("invariants") or {}
     if "mass_error" in inv:
         energy = inv.get("energy_residual")

@@ -260,3 +260,11 @@ def test_a_traced_run_says_which_states_limited_its_steps_and_saves_them(halfcar
     for row, entry in zip(lines[1:], limits["states"][:5]):
         assert entry["state"] in state_names and entry["state"] in row and f"{entry['share']:.1%}" in row
     assert lines[6].strip().startswith("by kind of state:")
+
+
+def test_a_traced_run_whose_inputs_change_within_its_segments_says_it_could_not_trace(halfcar_path):
+    code, stdout, stderr = run_cli(
+        "run", halfcar_path, "-s", "handling_step", "--end-time", "0.3", "--set", "solver.trace_steps=true",
+    )  # fmt: skip
+    assert code == EXIT_OK, stderr
+    assert "steps limited by: not traced" in stdout and "scikit-sundae" in stdout
