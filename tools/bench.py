@@ -1115,8 +1115,8 @@ def step_limits_study(args, command: str) -> int:
     """--step-limits: each default case and the ride (``--step-limits-ride-end-time`` of it) traced
     (``trace_steps``, :func:`hisnet.run.solve.step_limits`): the share of its steps each kind of
     state and its top states limited, and, where a spool limited the most, how often that spool
-    left its seat over the stretch it limited, at the circuit's tolerance and at rtol 1e-6 (the
-    same count at both: the chatter is the model's, not the integrator's)."""
+    left its seat over the stretch it limited, at the circuit's tolerance and at rtol 1e-6 (counts
+    that agree show a chatter of the model's, not the integrator's)."""
     out = Path(args.out)
     before = os.getloadavg()
     cases = {name: CASES[name] for name in args.cases.split(",") if name}

@@ -226,3 +226,21 @@ def test_the_trace_names_the_spool_that_chatters_on_a_cavitating_chamber(full):
     assert chamber, f"{valve} joins {ends}, none of which cavitated ({sorted(cavities)})"
     assert top["from"] >= min(cavities[c] for c in chamber) - 0.005
     assert top["share"] > 0.25  # one spool, a quarter and more of the run's steps
+
+
+def test_the_chatter_that_limits_the_full_cars_steps_is_the_circuits_not_the_integrators(full):
+    """The refill spool that the trace finds limiting most of the full car's steps opens and
+    closes some hundred times while its chamber cavitates, and within 5 % as many times at rtol
+    1e-6 as at the default 1e-4 (103 and 106 on this machine): a chatter the integrator made would
+    change with its tolerance, not converge."""
+    sc = full.circuit.scenario("roll_100kNm")
+    sc.end_time, sc.output_interval = 0.21, 10e-6
+    lift = full.index("valve.v_rear_right_bottom.reverse.lift")
+    openings = []
+    for rtol in (1e-4, 1e-6):
+        t, Y, st = integrate_scenario(full, sc, SolverOptions(rtol=rtol, atol_scale=rtol))
+        assert st.success
+        x = Y[(t >= 0.11) & (t <= 0.21), lift]
+        openings.append(int(np.sum((x[:-1] <= 0.0) & (x[1:] > 0.0))))
+    assert openings[0] > 50
+    assert abs(openings[0] - openings[1]) <= 0.05 * openings[1], openings
