@@ -40,7 +40,7 @@ from __future__ import annotations
 import copy
 import logging
 import time as _time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 import scipy.sparse as sp
@@ -145,9 +145,14 @@ class RunStats:
     invariants: dict = field(default_factory=dict)
     #: with ``SolverOptions.trace_steps``: which states limited the steps (:func:`step_limits`)
     step_limits: dict = field(default_factory=dict)
+    #: the traced steps' end times, sizes and limiting states (system indices), gathered from each
+    #: segment's stepper for :func:`step_limits`; not part of :meth:`as_dict`
+    step_trace: tuple = field(default_factory=lambda: ([], [], []), repr=False)
 
     def as_dict(self) -> dict:
-        return asdict(self)
+        out = asdict(replace(self, step_trace=()))  # the trace's lists are not copied
+        del out["step_trace"]
+        return out
 
 
 def _output_grid(t_end: float, dt: float) -> np.ndarray:
@@ -623,7 +628,7 @@ def integrate_scenario(system, scenario, options: SolverOptions | None = None, y
     stats.wall_s = _time.perf_counter() - t0_wall
     if opts.trace_steps:
         bound = min(opts.max_step, cycle_step(system, opts.steps_per_cycle))
-        stats.step_limits = step_limits(system.layout, *stats.__dict__.get("_trace", ([], [], [])), stats.steps, bound)
+        stats.step_limits = step_limits(system.layout, *stats.step_trace, stats.steps, bound)
     filled = pos["filled"]
     stats.t_reached = float(grid[filled - 1]) if stats.status != "success" else scenario.end_time
     if filled > 0:
@@ -1020,7 +1025,7 @@ def _count(stats: RunStats, solver) -> None:
     if solver is not None:
         trace = getattr(solver, "trace", None)
         if trace is not None:
-            for kept, new in zip(stats.__dict__.setdefault("_trace", ([], [], [])), trace):
+            for kept, new in zip(stats.step_trace, trace):
                 kept.extend(new)
         stats.nfev += solver.nfev + getattr(solver, "nfev_outside", 0)
         if isinstance(solver, _CVODE_STEPPERS):

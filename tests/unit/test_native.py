@@ -194,7 +194,7 @@ def test_a_traced_run_is_the_untraced_one_and_records_each_step_once(half):
     np.testing.assert_array_equal(t0, t1)
     np.testing.assert_array_equal(y0, y1)
     assert st1.steps == st0.steps and st1.nfev == st0.nfev
-    times, sizes, who = st1._trace
+    times, sizes, who = st1.step_trace
     assert len(times) == st1.steps and np.all(np.diff(times) > 0)
     assert abs(sum(sizes) - sc.end_time) < 1e-9 * sc.end_time
     limits = st1.step_limits
