@@ -165,6 +165,9 @@ _F8 = np.dtype(np.float64)
     W_HGUESS,
     W_MLAST,
     W_VGLAST,
+    W_VLAST,
+    W_DVLAST,
+    W_RECOVERY_KEPT,  # the slots W_PGUESS to W_DVLAST, kept at the Jacobian's state (_keep_recovery)
     # the Jacobian's state, its perturbation, their rates, the steps and the typical sizes
     J_Y0,
     J_YP,
@@ -183,7 +186,7 @@ _F8 = np.dtype(np.float64)
     F_S_DENSE,  # the corners' deflections per DOF, S, row by row (the Jacobian's strut-resolved rows)
     W_FS0,  # the strut forces at the Jacobian's state
     _N_F,
-) = range(82)
+) = range(85)
 
 # Index parameters (ip).
 (
@@ -249,8 +252,9 @@ _F8 = np.dtype(np.float64)
     C_GUESS_FLOOR,
     C_ROLL_GRAVITY,  # m_s g h', the rolled body's gravity moment per radian (hisnet.physics.vehicle)
     C_QUAD_FLOOR,  # hisnet.assembly.system.quadratic_floor
+    C_WARM,  # 1.0: the right-hand side's pressure recovery starts warm (CompiledRHS.warm_start)
     _N_C,
-) = range(7)
+) = range(8)
 
 # Index scalars, ip[I_SCALAR] block.
 (
@@ -311,11 +315,27 @@ def _node_volume(i, p, vg, fp, ip):
     return V, dV
 
 
-def _pressures(y, p_all, h_all, fp, ip):
+def _pressures(y, p_all, h_all, fp, ip, warm):
     """Node pressures from the mass states of ``y`` into ``p_all[:n_p]`` and their enthalpies into
-    ``h_all[:n_p]``: hisnet.assembly.system's recover_pressure of each node from its linearised
-    pressure (the last pressure and enthalpy kept in W_PGUESS and W_HGUESS, and returned for a node
-    whose mass and volume are unchanged to the bit). The enthalpy comes from the fluid's properties
+    ``h_all[:n_p]``: hisnet.assembly.system's recover_pressure of each node.
+
+    Where Newton's method starts. Cold (``warm`` false, or a node the kernel has not solved since
+    :meth:`CompiledRHS.forget`): from the node's linearised pressure, as ``System.pressures`` does,
+    so that the pressure is a function of the state alone. Warm (the right-hand side's calls while
+    :meth:`CompiledRHS.warm_start` is on, in CVODE's runs): the kernel keeps each node's last root
+    with the fluid's ``v`` and ``dv/dp`` there (W_PGUESS to W_DVLAST) and starts from one Newton
+    step from that root, which costs no logarithm or exponential, and returns the last root itself
+    for a node whose mass and volume are unchanged to the bit. The next right-hand side is seldom
+    far from the last (a corrector iteration, the next step), so the step from the last root lands
+    within round-off or nearly and one evaluation of the fluid's laws confirms it, where the cold
+    start often needs two. The two starts reach the same root, to the stopping rules' tolerance
+    (tests/unit/test_compiled.py); what is left depends on the calls before, at round-off, which is
+    why a run begins with ``forget`` and the checks on a run's output (``warm`` false) neither read
+    nor change what is kept. The finite-difference Jacobian restores what is kept at its state
+    before each colour (:func:`_keep_recovery`), so that a node no column of the colour moves keeps
+    its pressure to the bit and its rows' differences are exact zeros.
+
+    The enthalpy comes from the fluid's properties
     at Newton's last iterate ``p``: the final pressure is ``p + s``, one more step, and
     ``h(p + s) = h + v*s + dv*s**2/2`` within ``d2v/dp2*s**3/6``, which the stopping rules keep
     below the enthalpy's round-off (a quadratic stop bounds ``kappa*s**2`` by the pressure's
@@ -337,6 +357,8 @@ def _pressures(y, p_all, h_all, fp, ip):
     vg_static = _fs(fp, ip, F_VG_STATIC)
     rho_ref = fc[C_RHO_REF]
     vg_last = _fs(fp, ip, W_VGLAST)
+    v_last = _fs(fp, ip, W_VLAST)
+    dv_last = _fs(fp, ip, W_DVLAST)
     v_rigid = _fs(fp, ip, F_V_RIGID)
     bs_ptr = _is(ip, I_BS_PTR)
     bs_col = _is(ip, I_BS_COL)
@@ -362,20 +384,32 @@ def _pressures(y, p_all, h_all, fp, ip):
             for k in range(bx_ptr[i], bx_ptr[i + 1]):
                 r += bx_val[k] * y[bx_col[k]]
             vg += r
-        if m == m_last[i] and vg == vg_last[i]:  # as System.pressures: unchanged, bit for bit
+        if warm and m == m_last[i] and vg == vg_last[i]:  # as System.pressures: unchanged, bit for bit
             p_all[i] = guess[i]
             h_all[i] = h_guess[i]
             continue
-        d = y[pp + i] - (vg - vg_static[i]) * rho_ref / cap[i] - p_s  # System.linear_pressures, from static
-        slope_s = m_static[i] * dv_static[i] - dvol_static[i]
-        d = recovery_start(d, m - m_static[i], m, slope_s, dv_static[i], d2v_static[i], d2vol_static[i])
-        p = max(p_s + d, fc[C_GUESS_FLOOR])  # System.start_pressures
         lo = -math.inf
         hi = math.inf
         ok = False
-        # the secant's other end for the first step: static pressure, of known slope (System.pressures)
-        p_prev = p_s if abs(p - p_s) <= 0.5 * abs(p_s) else math.nan
-        dg_prev = m * dv_static[i] - dvol_static[i]
+        if warm and v_last[i] == v_last[i]:  # one Newton step from the last root, of known v and v'
+            p0 = guess[i]
+            V0, dV0 = _node_volume(i, p0, vg, fp, ip)
+            dg_prev = m * dv_last[i] - dV0
+            p = p0 - (m * v_last[i] - V0) / dg_prev
+            p = min(p, p0 + 3.0 * (abs(p0) + NEWTON_GROW))
+            p = max(p, max(p0 - (abs(p0) + NEWTON_GROW), 0.5 * (p0 + pole)), fc[C_GUESS_FLOOR])
+            p_prev = p0
+        else:
+            d = y[pp + i] - (vg - vg_static[i]) * rho_ref / cap[i] - p_s  # System.linear_pressures, from static
+            slope_s = m_static[i] * dv_static[i] - dvol_static[i]
+            d = recovery_start(d, m - m_static[i], m, slope_s, dv_static[i], d2v_static[i], d2vol_static[i])
+            p = max(p_s + d, fc[C_GUESS_FLOOR])  # System.start_pressures
+            # the secant's other end for the first step: static pressure, of known slope (System.pressures)
+            p_prev = p_s if abs(p - p_s) <= 0.5 * abs(p_s) else math.nan
+            dg_prev = m * dv_static[i] - dvol_static[i]
+        dv = math.nan
+        v = math.nan
+        s = 0.0
         h = math.nan
         for _ in range(NEWTON_MAX_ITER):
             v, dv, h = fluid_properties(p, fl)
@@ -383,6 +417,7 @@ def _pressures(y, p_all, h_all, fp, ip):
             g = m * v - V
             if abs(g) <= eps8 * abs(V):  # g at round-off: p is as good as it gets
                 ok = True
+                s = 0.0
                 break
             dg = m * dv - dV
             if g > 0.0:
@@ -412,11 +447,13 @@ def _pressures(y, p_all, h_all, fp, ip):
         if not ok or not m > 0.0:
             p = math.nan
             h = math.nan
-        else:
+        elif warm:
             guess[i] = p
             h_guess[i] = h
             m_last[i] = m
             vg_last[i] = vg
+            v_last[i] = v + dv * s
+            dv_last[i] = dv
         p_all[i] = p
         h_all[i] = h
 
@@ -443,7 +480,7 @@ def _rhs_kernel(y, f_ext, q_src, zr, zrd, out, fp, ip):
 
     # node pressures (recovered from the mass states, then the fixed ones) and the fluid's properties
     p_fixed = _fs(fp, ip, F_P_FIXED)
-    _pressures(y, p_all, h_all, fp, ip)
+    _pressures(y, p_all, h_all, fp, ip, fc[C_WARM] != 0.0)
     for i in range(n_nodes - n_p):
         p_all[n_p + i] = p_fixed[i]
         h_all[n_p + i] = fluid_enthalpy(p_fixed[i], fl)
@@ -629,6 +666,21 @@ def _rhs_kernel(y, f_ext, q_src, zr, zrd, out, fp, ip):
         out[n + j] = gen[j] / mass[j]
 
 
+def _keep_recovery(fp, ip, back):
+    """Copy the pressure recovery's memory of the last call (the slots W_PGUESS to W_DVLAST) into
+    W_RECOVERY_KEPT, or, with ``back``, from it."""
+    kept = _fs(fp, ip, W_RECOVERY_KEPT)
+    k = 0
+    for slot in range(W_PGUESS, W_RECOVERY_KEPT):
+        a = _fs(fp, ip, slot)
+        for i in range(len(a)):
+            if back:
+                a[i] = kept[k]
+            else:
+                kept[k] = a[i]
+            k += 1
+
+
 def _jacobian_kernel(f_ext, q_src, zr, zrd, need_f0, data, fp, ip):
     """The CSC data of the grouped forward-difference Jacobian into ``data`` (see
     CompiledRHS.jacobian_data), at the state held in fp's J_Y0 slot and, unless ``need_f0``, with
@@ -662,6 +714,7 @@ def _jacobian_kernel(f_ext, q_src, zr, zrd, need_f0, data, fp, ip):
             fs0[c] = f_strut[c]
     for j in range(len(y0)):
         yp[j] = y0[j]
+    _keep_recovery(fp, ip, False)
     for g in range(len(grp_ptr) - 1):
         for m in range(grp_ptr[g], grp_ptr[g + 1]):
             j = grp_col[m]
@@ -671,6 +724,7 @@ def _jacobian_kernel(f_ext, q_src, zr, zrd, need_f0, data, fp, ip):
                 h = -h
             yp[j] = yj + h
             hstep[j] = yp[j] - yj  # the step the state really took
+        _keep_recovery(fp, ip, True)  # each colour from the recovery at y0: its untouched nodes keep their pressure
         _rhs_kernel(yp, f_ext, q_src, zr, zrd, fpert, fp, ip)
         for m in range(grp_ptr[g], grp_ptr[g + 1]):
             j = grp_col[m]
@@ -691,6 +745,7 @@ def _jacobian_kernel(f_ext, q_src, zr, zrd, need_f0, data, fp, ip):
                 if d == 1 and j == 1:
                     val += roll_gravity
                 data[e] = val / mass[d]
+    _keep_recovery(fp, ip, True)  # the recovery as at y0, where the integrator goes on from
 
 
 def _rhs_ordered(ycv, perm, ysys, fsys, f_ext, q_src, zr, zrd, out, fp, ip):
@@ -731,6 +786,7 @@ _KERNELS = (
     "_node_volume",
     "_pressures",
     "_rhs_kernel",
+    "_keep_recovery",
     "_jacobian_kernel",
     "_rhs_ordered",
     "_jacobian_ordered",
@@ -1220,6 +1276,9 @@ def _pack(system) -> tuple[_Pack, _Pack]:
     F[W_HGUESS] = np.full(n_p, np.nan)
     F[W_MLAST] = np.full(n_p, np.nan)
     F[W_VGLAST] = np.full(n_p, np.nan)
+    F[W_VLAST] = np.full(n_p, np.nan)
+    F[W_DVLAST] = np.full(n_p, np.nan)
+    F[W_RECOVERY_KEPT] = np.full((W_RECOVERY_KEPT - W_PGUESS) * n_p, np.nan)
     F[F_SCALAR] = fc
     I[I_SCALAR] = kc
     return F, I
@@ -1299,7 +1358,7 @@ class CompiledRHS:
         h_all = np.empty(self._n_pressures)
         out = np.empty((len(rows), self._n_p))
         for k in range(len(rows)):
-            fn(rows[k], p_all, h_all, self._fp, self._ip)
+            fn(rows[k], p_all, h_all, self._fp, self._ip, False)
             out[k] = p_all[: self._n_p]
         return out if Y.ndim > 1 else out[0]
 
@@ -1307,8 +1366,24 @@ class CompiledRHS:
         """Whether every node's pressure of the state ``y`` (one, a contiguous float64 array) has a
         solution: :meth:`pressures` without its checks and copies, for a run's checks on its way."""
         p = self._p_scratch
-        self._pressures_fn(y, p, self._h_scratch, self._fp, self._ip)
+        self._pressures_fn(y, p, self._h_scratch, self._fp, self._ip, False)
         return bool(np.isfinite(p[: self._n_p]).all())
+
+    def forget(self) -> None:
+        """Clear the pressure recovery's memory of the last call (see :func:`_pressures`), so that
+        what follows is computed as from a new kernel: a run begins with it, and is then the same to
+        the last bit whatever ran before it."""
+        f_off = self._ip[_N_I + 1 :]
+        self._fp[f_off[W_PGUESS] : f_off[W_RECOVERY_KEPT + 1]] = np.nan
+
+    def warm_start(self, on: bool) -> None:
+        """Whether the right-hand side's pressure recovery starts from what it kept of its last call
+        (see :func:`_pressures`; off as compiled). Warm, a node's pressure depends on the calls
+        before at the recovery's tolerance, and the same state evaluated twice may differ in the
+        last bits: CVODE's Newton iteration, which stops on a small correction, does not see it;
+        scipy's Radau, which fails an iteration whose corrections stop shrinking however small they
+        are, stalls on it (tests/unit/test_compiled.py). Only CVODE's integrations switch it on."""
+        self._fp[self._ip[_N_I + 1 + F_SCALAR] + C_WARM] = 1.0 if on else 0.0
 
     def with_roll_gravity(self, value: float) -> CompiledRHS:
         """A copy whose right-hand side applies the rolled body's weight moment ``value * phi``

@@ -534,6 +534,8 @@ def integrate_scenario(system, scenario, options: SolverOptions | None = None, y
     if opts.callbacks not in CALLBACKS:
         raise SolveError(f"unknown callbacks {opts.callbacks!r}; choose one of {', '.join(CALLBACKS)}")
     kernel = rhs_backend(system, opts.backend)
+    if kernel is not None:
+        kernel.forget()  # the same run to the last bit whatever the kernel computed before it
     rhs = system.rhs if kernel is None else kernel.rhs
     from hisnet.assembly.operating import start_state  # the scenario's `start`: rest, or steady (a given y0 wins)
 
@@ -589,6 +591,8 @@ def integrate_scenario(system, scenario, options: SolverOptions | None = None, y
 
                 return _started(stats, bad, t_start, getattr(integrate, method), fun, t_start, y_start, tb, **kwargs)
 
+            if kernel is not None:  # warm pressure recovery for CVODE only (CompiledRHS.warm_start)
+                kernel.warm_start(opts.method == "CVODE")
             if opts.method == "CVODE":
                 args = (system, kernel, inp, fun, bad, ta, y, tb, opts, atol, pattern, linear, grid)
                 solver = _started(stats, bad, ta, _cvode_stepper, *args)
@@ -613,6 +617,8 @@ def integrate_scenario(system, scenario, options: SolverOptions | None = None, y
                     bad.clear()  # CVODE's trial rates are not Radau's
                     stats.fallbacks += 1
                     stats.fallback_times.append(round(float(check.t_bad), 6))
+                    if kernel is not None:
+                        kernel.warm_start(False)
                     solver, check = scipy_solver(t_good, y_good, "Radau"), None
             _count(stats, solver)
             solver = None
@@ -625,6 +631,9 @@ def integrate_scenario(system, scenario, options: SolverOptions | None = None, y
         _count(stats, solver)
         stats.status = "interrupted"
         stats.message = f"interrupted by the user at t = {pos['t']:.6g} s"
+    finally:
+        if kernel is not None:
+            kernel.warm_start(False)  # the kernel's other users (steady states, checks) start cold
     stats.wall_s = _time.perf_counter() - t0_wall
     if opts.trace_steps:
         bound = min(opts.max_step, cycle_step(system, opts.steps_per_cycle))

@@ -162,8 +162,10 @@ class Case:
         floor covers rates that are small differences of large terms: numpy's vectorised exp, log and
         power round in the last bit differently from the C library's, and an enthalpy difference
         across a pipe or a pressure rate near equilibrium keeps that bit's absolute size (up to a
-        about 1e-12 of its kind's largest rate is seen)."""
+        about 1e-12 of its kind's largest rate is seen). The kernel's pressure recovery starts cold,
+        as numpy's does (the warm start has its own test)."""
         ref = self.system.rhs(0.0, y, f_ext, q_src, road)
+        self.kernel.forget()
         got = self.kernel.rhs(0.0, y, f_ext, q_src, road)
         scale = self.typical / 1e-3
         for kind in set(self.kinds):
@@ -404,16 +406,22 @@ def central_jacobian(system, y, f_ext, q_src, road):
     return J
 
 
-def forward_jacobian(rhs, typical, y, f_ext, q_src, road):
-    """Dense d(rhs)/dy by forward differences one column at a time, with the steps of
-    CompiledRHS.jacobian: what its grouped differences must reproduce."""
-    f0 = rhs(0.0, y, f_ext, q_src, road)
+def forward_jacobian(kernel, typical, y, f_ext, q_src, road):
+    """Dense d(rhs)/dy by forward differences of the kernel's rhs one column at a time, with the
+    steps of CompiledRHS.jacobian and, as it does, each column's pressure recovery started from
+    what it kept at ``y``: what its grouped differences must reproduce. ``kernel.jacobian`` is to
+    be called after it, which then starts from the same memory."""
+    kernel.forget()
+    f0 = kernel.rhs(0.0, y, f_ext, q_src, road)
+    compiled._keep_recovery(kernel._fp, kernel._ip, False)
     J = np.empty((len(y), len(y)))
     for j in range(len(y)):
         h = np.sqrt(np.finfo(float).eps) * max(abs(y[j]), typical[j]) * (1.0 if y[j] >= 0 else -1.0)
         yp = y.copy()
         yp[j] += h
-        J[:, j] = (rhs(0.0, yp, f_ext, q_src, road) - f0) / (yp[j] - y[j])
+        compiled._keep_recovery(kernel._fp, kernel._ip, True)
+        J[:, j] = (kernel.rhs(0.0, yp, f_ext, q_src, road) - f0) / (yp[j] - y[j])
+    kernel.forget()
     return J
 
 
@@ -443,7 +451,9 @@ def test_jacobian_matches_finite_differences_of_the_numpy_rhs(cases, name):
         y = edge_states(s, rng)["end_stops_beyond"]
         states.append((y, *case.random_inputs(rng, False, False)))
     typ = case.typical
+    k.warm_start(True)  # as in CVODE's runs: each colour from the recovery kept at y
     for y, f_ext, q_src, road in states:
+        k.forget()
         J = k.jacobian(0.0, y, f_ext, q_src, road).toarray()
         ref = central_jacobian(s, y, f_ext, q_src, road)
         scaled = np.abs(ref) * typ[None, :]
@@ -454,7 +464,7 @@ def test_jacobian_matches_finite_differences_of_the_numpy_rhs(cases, name):
         # 1e-4: a node's pressure is recovered from its mass, which carries its rounding (eps of the
         # mass, some eps*beta of pressure) into each forward difference of a mass column
         assert np.all(np.abs(J - ref) * typ[None, :] <= 1e-4 * row)
-        fwd = forward_jacobian(k.rhs, typ, y, f_ext, q_src, road)
+        fwd = forward_jacobian(k, typ, y, f_ext, q_src, road)
         # the body's rows come from the strut forces' differences (compiled.strut_resolved_rows):
         # they agree with differences of the accelerations to those differences' own round-off,
         # some eps * |terms| / step of each entry, sqrt(eps) * |terms| per typical change, |terms|
@@ -469,6 +479,62 @@ def test_jacobian_matches_finite_differences_of_the_numpy_rhs(cases, name):
         if name in ("halfcar", "fullcar"):  # every body DOF: the colours no longer follow their rows
             assert len(resolved) == s.mech.n - len(s.mech.wheel)
             assert k.n_groups < k.jac_pattern.getnnz(axis=1).max()
+    k.warm_start(False)
+
+
+def test_the_warm_recovery_finds_the_cold_roots_along_a_run(cases):
+    """The full car's roll pulse integrated by CVODE, its output states fed in order to the
+    right-hand side with the warm start on, each call starting from the last one's roots as in a
+    run (a millisecond apart, farther than CVODE's steps): every node's pressure is the cold
+    recovery's (System.pressures') to the stopping rule's tolerance on the Newton step, and the
+    pressures through the cavity's floor and back are among them."""
+    from hisnet.assembly.system import NEWTON_PTOL, NEWTON_RTOL
+    from hisnet.run.solve import SolverOptions, integrate_scenario
+
+    case = cases("fullcar")
+    s, k = case.system, case.kernel
+    sc = case.circuit.scenario("roll_100kNm")
+    sc.end_time = 0.3
+    _, Y, st = integrate_scenario(s, sc, SolverOptions())
+    assert st.success
+    cold = s.pressures(Y)
+    assert cold.min() < 0.01e6  # a chamber at the cavitation floor on the way
+    f_ext, q_src, _ = case.random_inputs(np.random.default_rng(3), False, False)
+    warm = np.empty_like(cold)
+    k.forget()
+    k.warm_start(True)
+    try:
+        for r, y in enumerate(Y):
+            k.rhs(0.0, y, f_ext, q_src, None)
+            warm[r] = compiled._fs(k._fp, k._ip, compiled.W_P)[: s.n_p]
+    finally:
+        k.warm_start(False)
+    tol = 2.0 * (NEWTON_RTOL * np.abs(cold) + NEWTON_PTOL)
+    worst = np.unravel_index(np.argmax(np.abs(warm - cold) / tol), cold.shape)
+    assert np.all(np.abs(warm - cold) <= tol), (s.node_names[worst[1]], warm[worst], cold[worst])
+
+
+def test_a_run_is_the_same_whatever_the_kernel_computed_before_and_radau_starts_cold(cases):
+    """A run begins with the kernel's memory forgotten: the half car's roll pulse after a warm call
+    at an unrelated state is the first run to the last bit. Radau, whose Newton iteration fails
+    once its corrections stop shrinking however small they are, runs on the cold recovery: the
+    half car at rest for 0.05 s at rtol 1e-7 takes a few steps (with the warm start on, its
+    last-bit differences stalled it near 0.048 s in steps of 1e-9 s)."""
+    from hisnet.run.solve import SolverOptions, integrate_scenario
+
+    case = cases("halfcar")
+    s, k = case.system, case.kernel
+    sc = case.circuit.scenario("roll_50kNm")
+    sc.end_time = 0.15
+    t0, Y0, st0 = integrate_scenario(s, sc, SolverOptions())
+    k.warm_start(True)
+    k.rhs(0.0, perturbed_state(s, np.random.default_rng(5)), *case.random_inputs(np.random.default_rng(6), True, True))
+    t1, Y1, st1 = integrate_scenario(s, sc, SolverOptions())
+    assert st0.success and st1.success and st1.steps == st0.steps
+    np.testing.assert_array_equal(Y0, Y1)
+    sc.end_time = 0.05
+    _, _, st = integrate_scenario(s, sc, SolverOptions(method="Radau", rtol=1e-7, atol_scale=1e-8))
+    assert st.success and st.steps < 50
 
 
 def test_jacobian_data_fills_in_place_with_or_without_f0(cases):
