@@ -1111,17 +1111,49 @@ def spool_openings_in(system, scenario, lift: str, t0: float, t1: float, rtol: f
     return int(np.sum((x[:-1] <= 0.0) & (x[1:] > 0.0)))
 
 
+#: the share of a run's steps its top spool must limit for --step-limits to refine the lines under it
+SWEEP_SHARE = 0.2
+#: segments per pipe of the --step-limits sweep: whether a spool's chatter survives finer lines
+CHATTER_SEGMENTS = (4, 6, 8, 12, 16)
+
+
+def chatter_against_segments(path: str, scen: str, overrides, lift: str, t0: float, t1: float, end_time) -> list[dict]:
+    """The spool whose lift state is ``lift`` with every pipe of the circuit at ``path`` cut into
+    each of :data:`CHATTER_SEGMENTS`: the run's states and steps (traced), the share of its steps
+    that spool's rate limited and how often it left its seat between ``t0`` and ``t1`` (at the
+    circuit's tolerance). A chatter of the continuous circuit stays as the lines are refined; one
+    of their lumping changes with it and leaves."""
+    rows = []
+    for n in CHATTER_SEGMENTS:
+        circuit = hisnet.load(ROOT / path, overrides={**(overrides or {}), **pipe_overrides(path, {"segments": n})})
+        system = hisnet.assemble(circuit)
+        scenario = circuit.scenario(scen)
+        if end_time is not None:
+            scenario.end_time = end_time
+        _, _, st = integrate_scenario(system, scenario, SolverOptions.from_circuit(circuit, trace_steps=True))
+        if not st.success:
+            raise RuntimeError(f"{path} with {n} segments per pipe failed: {st.message}")
+        share = sum(e["share"] for e in st.step_limits["states"] if e["state"] == lift + ".dot")
+        opts = SolverOptions.from_circuit(circuit)
+        count = spool_openings_in(system, scenario, lift, t0, t1, opts.rtol)
+        rows.append({"segments": n, "states": system.n_states, "steps": st.steps, "share": share, "openings": count})
+        print(f"   {n} segments: {st.steps} steps, {lift} {share:.1%} of them, {count} openings", flush=True)
+    return rows
+
+
 def step_limits_study(args, command: str) -> int:
     """--step-limits: each default case and the ride (``--step-limits-ride-end-time`` of it) traced
     (``trace_steps``, :func:`hisnet.run.solve.step_limits`): the share of its steps each kind of
     state and its top states limited, and, where a spool limited the most, how often that spool
     left its seat over the stretch it limited, at the circuit's tolerance and at rtol 1e-6 (counts
-    that agree show a chatter of the model's, not the integrator's)."""
+    that agree show a chatter of the model's, not the integrator's), and, where it limited
+    :data:`SWEEP_SHARE` of them or more, the same with the lines cut finer
+    (:func:`chatter_against_segments`: a chatter of the lines' lumping, not of the circuit)."""
     out = Path(args.out)
     before = os.getloadavg()
     cases = {name: CASES[name] for name in args.cases.split(",") if name}
     cases["fullcar road_class_c_20ms"] = RIDE_CASE
-    body, chatter = [], []
+    body, chatter, sweep = [], [], []
     for name, (path, scen) in cases.items():
         circuit = hisnet.load(ROOT / path, overrides=CASE_OVERRIDES.get(name))
         system = hisnet.assemble(circuit)
@@ -1158,6 +1190,13 @@ def step_limits_study(args, command: str) -> int:
                 f"{counts[0] / (t1 - t0):.0f} |"
             )
             print(f"   {lift}: {counts} openings in {t0:.4g}..{t1:.4g} s", flush=True)
+            if top["share"] >= SWEEP_SHARE:
+                end = scenario.end_time if name == "fullcar road_class_c_20ms" else None
+                for r in chatter_against_segments(path, scen, CASE_OVERRIDES.get(name), lift, t0, t1, end):
+                    sweep.append(
+                        f"| {name} | `{lift}` | {r['segments']} | {r['states']} | {r['steps']} | "
+                        f"{r['share']:.1%} | {r['openings']} |"
+                    )
     load = load_text(before, os.getloadavg())
     lines = [
         STEP_LIMITS_HEADING,
@@ -1178,6 +1217,17 @@ def step_limits_study(args, command: str) -> int:
             "| case | spool | stretch (s) | openings, default | openings, rtol 1e-6 | openings per second |",
             "|---|---|---|---|---|---|",
             *chatter,
+            "",
+        ]
+    if sweep:
+        lines += [
+            f"Where that spool limited {SWEEP_SHARE:.0%} or more of the steps, the same case with every pipe cut into "
+            "more segments (the lines' lumping refined; the run traced as above, the openings counted over the "
+            "same stretch at the circuit's tolerance):",
+            "",
+            "| case | spool | segments per pipe | states | steps | the spool's share of the steps | openings |",
+            "|---|---|---|---|---|---|---|",
+            *sweep,
             "",
         ]
     put_section(out, STEP_LIMITS_HEADING, lines)

@@ -228,19 +228,27 @@ def test_the_trace_names_the_spool_that_chatters_on_a_cavitating_chamber(full):
     assert top["share"] > 0.25  # one spool, a quarter and more of the run's steps
 
 
-def test_the_chatter_that_limits_the_full_cars_steps_is_the_circuits_not_the_integrators(full):
+def test_the_full_cars_chatter_converges_with_the_tolerance_and_leaves_with_finer_lines(full, halfcar_path):
     """The refill spool that the trace finds limiting most of the full car's steps opens and
-    closes some hundred times while its chamber cavitates, and within 5 % as many times at rtol
-    1e-6 as at the default 1e-4 (103 and 106 on this machine): a chatter the integrator made would
-    change with its tolerance, not converge."""
+    closes some hundred times while its chamber cavitates, within 5 % as many times at rtol 1e-6
+    as at the default 1e-4 (105 and 106 on this machine): not a chatter the integrator made, which
+    would change with its tolerance. With every line cut into 8 segments instead of the shipped 4
+    it opens a few times at most and stays open: the chatter is the 4-segment lumping's, a line
+    mode of the coarse lines beating against the spool (tools/bench.py --step-limits sweeps 4 to
+    16 segments), not the circuit's."""
     sc = full.circuit.scenario("roll_100kNm")
     sc.end_time, sc.output_interval = 0.21, 10e-6
-    lift = full.index("valve.v_rear_right_bottom.reverse.lift")
-    openings = []
-    for rtol in (1e-4, 1e-6):
-        t, Y, st = integrate_scenario(full, sc, SolverOptions(rtol=rtol, atol_scale=rtol))
+    name = "valve.v_rear_right_bottom.reverse.lift"
+
+    def openings(system, rtol):
+        t, Y, st = integrate_scenario(system, sc, SolverOptions(rtol=rtol, atol_scale=rtol))
         assert st.success
-        x = Y[(t >= 0.11) & (t <= 0.21), lift]
-        openings.append(int(np.sum((x[:-1] <= 0.0) & (x[1:] > 0.0))))
-    assert openings[0] > 50
-    assert abs(openings[0] - openings[1]) <= 0.05 * openings[1], openings
+        x = Y[(t >= 0.11) & (t <= 0.21), system.index(name)]
+        return int(np.sum((x[:-1] <= 0.0) & (x[1:] > 0.0)))
+
+    coarse = [openings(full, rtol) for rtol in (1e-4, 1e-6)]
+    assert coarse[0] > 50
+    assert abs(coarse[0] - coarse[1]) <= 0.05 * coarse[1], coarse
+    pipes = [n for n, e in full.circuit.edges.items() if e.type == "pipe"]
+    fine = hisnet.load(halfcar_path.with_name("fullcar.yaml"), overrides={f"edges.{n}.segments": 8 for n in pipes})
+    assert openings(hisnet.assemble(fine), 1e-4) <= 5
