@@ -1113,8 +1113,9 @@ def spool_openings_in(system, scenario, lift: str, t0: float, t1: float, rtol: f
 
 #: the share of a run's steps its top spool must limit for --step-limits to refine the lines under it
 SWEEP_SHARE = 0.2
-#: segments per pipe of the --step-limits sweep: whether a spool's chatter survives finer lines
-CHATTER_SEGMENTS = (4, 6, 8, 12, 16)
+#: segments per pipe of the --step-limits sweep (and `auto`, the lines resolved to 400 Hz): whether a
+#: spool's chatter survives finer lines
+CHATTER_SEGMENTS = (4, 6, 8, 12, 16, "auto")
 
 
 def chatter_against_segments(path: str, scen: str, overrides, lift: str, t0: float, t1: float, end_time) -> list[dict]:
