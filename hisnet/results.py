@@ -237,7 +237,8 @@ class Result:
     # -- construction ------------------------------------------------------------------------------
     @classmethod
     def from_states(cls, system, scenario, t, Y, stats, options) -> Result:
-        ch = derive_channels(system, Y, t, scenario)
+        P = record_pressures(system, Y)
+        ch = derive_channels(system, Y, t, scenario, P)
         from hisnet import __version__
 
         circuit = system.circuit
@@ -274,7 +275,7 @@ class Result:
             "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
             "run_id": uuid.uuid4().hex,
         }
-        found = events.scan(system, t, Y, ch)
+        found = events.scan(system, t, Y, ch, P)
         meta["warnings"] += [w.format() for _, w in found]
         meta["events"] = [{"kind": w.kind, "path": w.path, "time": tw, "message": w.message} for tw, w in found]
         issues = [w for _, w in found]
@@ -671,6 +672,17 @@ def _unfinite(d: dict):
     if len(d) == 1 and "float" in d and isinstance(d["float"], str):
         return float(d["float"])
     return d
+
+
+def record_pressures(system, Y: np.ndarray) -> np.ndarray:
+    """The node pressures (Pa) of the rows of states ``Y``, recovered once for a run's channels and
+    events: by the compiled kernel a run left on the system (hisnet.run.solve.rhs_backend), as the
+    run's checks do (hisnet.run.solve.check_invariants), faster than numpy's vectorised Newton
+    iteration and equal to it to the recovery's tolerance; by numpy's where there is none."""
+    if not system.n_p:
+        return np.zeros((Y.shape[0], 0))
+    kernel = getattr(system, "_compiled_rhs", None)
+    return kernel.pressures(Y) if kernel else system.pressures(Y)
 
 
 def derive_channels(system, Y: np.ndarray, t=None, scenario=None, P=None) -> dict[str, np.ndarray]:

@@ -76,10 +76,9 @@ def _node_element(system, name: str):
     return edges.get(name.split("[")[0])
 
 
-def _cavitation(system, t, Y, rep: _Report) -> None:
+def _cavitation(system, t, Y, P, rep: _Report) -> None:
     fl = system.fluid
     pv = fl.vapour_pressure
-    P = system.pressures(Y)
     for k, name in enumerate(system.node_names[: system.n_p]):
         p = P[:, k]
         inside = p < pv + CAVITY_BAND
@@ -103,8 +102,7 @@ def _cavitation(system, t, Y, rep: _Report) -> None:
         )
 
 
-def _accumulators(system, t, Y, rep: _Report) -> None:
-    P = system.pressures(Y)
+def _accumulators(system, t, Y, P, rep: _Report) -> None:
     for fam, idx in system.volume_terms:
         p = P[:, idx]
         vg, _ = fam.gas_volume(p)
@@ -147,7 +145,7 @@ def _accumulators(system, t, Y, rep: _Report) -> None:
                 )
 
 
-def _end_stops(system, t, Y, rep: _Report) -> None:
+def _end_stops(system, t, Y, P, rep: _Report) -> None:
     if not len(system.stop_corner):
         return
     pb, pr = system.end_stop_penetration(Y[:, system.mq])
@@ -174,7 +172,7 @@ def _end_stops(system, t, Y, rep: _Report) -> None:
             )
 
 
-def _spools(system, t, Y, rep: _Report) -> None:
+def _spools(system, t, Y, P, rep: _Report) -> None:
     for f in system.edge_families:
         if not getattr(f, "n_spools", 0):
             continue
@@ -241,15 +239,20 @@ def _wheel_lift(system, t, channels, rep: _Report) -> None:
         )
 
 
-def scan(system, t: FloatArray, Y: FloatArray, channels: dict | None = None) -> list[tuple[float, Issue]]:
+def scan(
+    system, t: FloatArray, Y: FloatArray, channels: dict | None = None, P: FloatArray | None = None
+) -> list[tuple[float, Issue]]:
     """Every hard-physics event of a run, as (time of first occurrence, warning), in time order.
-    ``channels`` (the run's, :mod:`hisnet.results`) lets it read the tyre loads for ``wheel_lift``."""
+    ``channels`` (the run's, :mod:`hisnet.results`) lets it read the tyre loads for ``wheel_lift``;
+    ``P``, the node pressures of ``Y``'s rows when the caller holds them (default: recovered)."""
     t = np.asarray(t, dtype=float)
     if len(t) == 0:
         return []
     rep = _Report(system)
+    if P is None:
+        P = system.pressures(Y)
     for check in (_cavitation, _accumulators, _end_stops, _spools):
-        check(system, t, Y, rep)
+        check(system, t, Y, P, rep)
     if channels:
         _wheel_lift(system, t, channels, rep)
     order = np.argsort(rep.times, kind="stable")

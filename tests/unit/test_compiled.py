@@ -487,7 +487,8 @@ def test_the_warm_recovery_finds_the_cold_roots_along_a_run(cases):
     right-hand side with the warm start on, each call starting from the last one's roots as in a
     run (a millisecond apart, farther than CVODE's steps): every node's pressure is the cold
     recovery's (System.pressures') to the stopping rule's tolerance on the Newton step, and the
-    pressures through the cavity's floor and back are among them."""
+    pressures through the cavity's floor and back are among them. The kernel's cold recovery of
+    the whole record, which gives a run's pressure channels, is numpy's to the same tolerance."""
     from hisnet.assembly.system import NEWTON_PTOL, NEWTON_RTOL
     from hisnet.run.solve import SolverOptions, integrate_scenario
 
@@ -512,6 +513,8 @@ def test_the_warm_recovery_finds_the_cold_roots_along_a_run(cases):
     tol = 2.0 * (NEWTON_RTOL * np.abs(cold) + NEWTON_PTOL)
     worst = np.unravel_index(np.argmax(np.abs(warm - cold) / tol), cold.shape)
     assert np.all(np.abs(warm - cold) <= tol), (s.node_names[worst[1]], warm[worst], cold[worst])
+    # and the kernel's cold recovery of a record (hisnet.results.record_pressures: a run's channels) is numpy's
+    assert np.all(np.abs(k.pressures(Y) - cold) <= tol)
 
 
 def test_a_run_is_the_same_whatever_the_kernel_computed_before_and_radau_starts_cold(cases):
