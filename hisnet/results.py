@@ -717,10 +717,14 @@ def derive_channels(system, Y: np.ndarray, t=None, scenario=None, P=None) -> dic
     p_all[:, system.n_p :] = system.p_fixed
     for k, name in enumerate(system.node_names):
         ch[f"node.{name}.p"] = p_all[:, k]
-    flows = np.empty((n_t, len(system.flow_names)))
-    for r in range(n_t):
-        _, fl = system._eval(0.0, Y[r], P[r] if system.n_p else None)
-        flows[r] = fl
+    kernel = getattr(system, "_compiled_rhs", None)
+    if kernel:  # the compiled right-hand side's flows (System._eval's to the recovery's tolerance)
+        flows = kernel.flows(Y)
+    else:
+        flows = np.empty((n_t, len(system.flow_names)))
+        for r in range(n_t):
+            _, fl = system._eval(0.0, Y[r], P[r] if system.n_p else None)
+            flows[r] = fl
     for f in system.edge_families:
         block = flows[:, f.cols]
         if f.type_name == "pipe":

@@ -1344,6 +1344,7 @@ class CompiledRHS:
         self._f0 = fp[f_off[J_F0] : f_off[J_F0 + 1]]
         self._flat = np.zeros(self._shape_road)
         self._n_p = system.n_p
+        self._n_flows = len(system.flow_names)
         self._n_pressures = f_off[W_P + 1] - f_off[W_P]  # the kernel's pressure array, fixed ones included
         self._p_scratch = np.empty(self._n_pressures)
         self._h_scratch = np.empty(self._n_pressures)
@@ -1361,6 +1362,29 @@ class CompiledRHS:
             fn(rows[k], p_all, h_all, self._fp, self._ip, False)
             out[k] = p_all[: self._n_p]
         return out if Y.ndim > 1 else out[0]
+
+    def flows(self, Y) -> np.ndarray:
+        """The edges' flows (m^3/s, ``System.flow_names``' order) of rows of states ``Y``:
+        ``System._eval``'s within what the pressure recovery's tolerance moves, as the right-hand side
+        computes them on its way (its recovery started cold), for a run's channels."""
+        rows = np.ascontiguousarray(np.atleast_2d(np.asarray(Y, dtype=float)))
+        f_off = self._ip[_N_I + 1 :]
+        n_f = self._n_flows
+        scratch = self._fp[f_off[W_FLOW] : f_off[W_FLOW] + n_f]
+        f_ext, q_src, zr, zrd = self._inputs(np.zeros(self._shape_f), np.zeros(self._shape_q), None)
+        if rows.shape[1:] != self._shape_y:
+            raise ValueError(f"Y has rows of shape {rows.shape[1:]}, the system needs {self._shape_y}")
+        rates = np.empty(self._shape_y)
+        out = np.empty((len(rows), n_f))
+        warm = self._fp[f_off[F_SCALAR] + C_WARM]
+        self._fp[f_off[F_SCALAR] + C_WARM] = 0.0
+        try:
+            for k in range(len(rows)):
+                self._rhs_fn(rows[k], f_ext, q_src, zr, zrd, rates, self._fp, self._ip)
+                out[k] = scratch
+        finally:
+            self._fp[f_off[F_SCALAR] + C_WARM] = warm
+        return out
 
     def pressures_exist(self, y) -> bool:
         """Whether every node's pressure of the state ``y`` (one, a contiguous float64 array) has a

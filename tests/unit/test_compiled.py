@@ -488,7 +488,8 @@ def test_the_warm_recovery_finds_the_cold_roots_along_a_run(cases):
     run (a millisecond apart, farther than CVODE's steps): every node's pressure is the cold
     recovery's (System.pressures') to the stopping rule's tolerance on the Newton step, and the
     pressures through the cavity's floor and back are among them. The kernel's cold recovery of
-    the whole record, which gives a run's pressure channels, is numpy's to the same tolerance."""
+    the whole record, which gives a run's pressure channels, is numpy's to the same tolerance, and
+    its flows (a run's flow channels) are System._eval's within what that tolerance moves."""
     from hisnet.assembly.system import NEWTON_PTOL, NEWTON_RTOL
     from hisnet.run.solve import SolverOptions, integrate_scenario
 
@@ -515,6 +516,9 @@ def test_the_warm_recovery_finds_the_cold_roots_along_a_run(cases):
     assert np.all(np.abs(warm - cold) <= tol), (s.node_names[worst[1]], warm[worst], cold[worst])
     # and the kernel's cold recovery of a record (hisnet.results.record_pressures: a run's channels) is numpy's
     assert np.all(np.abs(k.pressures(Y) - cold) <= tol)
+    # and so are its flows of the record (a run's flow channels), within what the pressures' tolerance moves
+    ref = np.array([s._eval(0.0, y, p)[1].copy() for y, p in zip(Y, cold)])
+    assert np.abs(k.flows(Y) - ref).max() <= 1e-10 * np.abs(ref).max()  # 1.5e-13 seen
 
 
 def test_a_run_is_the_same_whatever_the_kernel_computed_before_and_radau_starts_cold(cases):
