@@ -674,6 +674,12 @@ def _unfinite(d: dict):
     return d
 
 
+def _cached_kernel(system):
+    """The compiled kernel hisnet.run.solve.rhs_backend left on ``system``, or None (never
+    compiled, or not compilable): what the post-processing recovers a record with."""
+    return getattr(system, "_compiled_rhs", None) or None
+
+
 def record_pressures(system, Y: np.ndarray) -> np.ndarray:
     """The node pressures (Pa) of the rows of states ``Y``, recovered once for a run's channels and
     events: by the compiled kernel a run left on the system (hisnet.run.solve.rhs_backend), as the
@@ -681,8 +687,8 @@ def record_pressures(system, Y: np.ndarray) -> np.ndarray:
     iteration and equal to it to the recovery's tolerance; by numpy's where there is none."""
     if not system.n_p:
         return np.zeros((Y.shape[0], 0))
-    kernel = getattr(system, "_compiled_rhs", None)
-    return kernel.pressures(Y) if kernel else system.pressures(Y)
+    kernel = _cached_kernel(system)
+    return kernel.pressures(Y) if kernel is not None else system.pressures(Y)
 
 
 def derive_channels(system, Y: np.ndarray, t=None, scenario=None, P=None) -> dict[str, np.ndarray]:
@@ -717,8 +723,8 @@ def derive_channels(system, Y: np.ndarray, t=None, scenario=None, P=None) -> dic
     p_all[:, system.n_p :] = system.p_fixed
     for k, name in enumerate(system.node_names):
         ch[f"node.{name}.p"] = p_all[:, k]
-    kernel = getattr(system, "_compiled_rhs", None)
-    if kernel:  # the compiled right-hand side's flows (System._eval's to the recovery's tolerance)
+    kernel = _cached_kernel(system)
+    if kernel is not None:  # the compiled right-hand side's flows (System._eval's to the recovery's tolerance)
         flows = kernel.flows(Y)
     else:
         flows = np.empty((n_t, len(system.flow_names)))
@@ -779,7 +785,7 @@ def ride_channels(system, Y: np.ndarray, t=None, scenario=None, g: float = 9.806
         return {}
     mech = system.mech
     n_t = Y.shape[0]
-    kernel = getattr(system, "_compiled_rhs", None) or None
+    kernel = _cached_kernel(system)
     rhs = kernel.rhs if kernel is not None else system.rhs
     names = list(getattr(system, "source_names", ()))
     acc = np.empty((n_t, mech.n))

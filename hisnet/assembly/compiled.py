@@ -667,18 +667,15 @@ def _rhs_kernel(y, f_ext, q_src, zr, zrd, out, fp, ip):
 
 
 def _keep_recovery(fp, ip, back):
-    """Copy the pressure recovery's memory of the last call (the slots W_PGUESS to W_DVLAST) into
-    W_RECOVERY_KEPT, or, with ``back``, from it."""
+    """Copy the pressure recovery's memory of the last call (the slots W_PGUESS to W_DVLAST, one
+    after another in ``fp``) into W_RECOVERY_KEPT, or, with ``back``, from it."""
+    lo = ip[_N_I + 1 + W_PGUESS]
+    hi = ip[_N_I + 1 + W_RECOVERY_KEPT]
     kept = _fs(fp, ip, W_RECOVERY_KEPT)
-    k = 0
-    for slot in range(W_PGUESS, W_RECOVERY_KEPT):
-        a = _fs(fp, ip, slot)
-        for i in range(len(a)):
-            if back:
-                a[i] = kept[k]
-            else:
-                kept[k] = a[i]
-            k += 1
+    if back:
+        fp[lo:hi] = kept
+    else:
+        kept[:] = fp[lo:hi]
 
 
 def _jacobian_kernel(f_ext, q_src, zr, zrd, need_f0, data, fp, ip):
