@@ -741,12 +741,17 @@ def derive_channels(system, Y: np.ndarray, t=None, scenario=None, P=None) -> dic
         else:
             for j, name in enumerate(f.names):
                 ch[f"edge.{name}.q"] = block[:, j]
-        if getattr(f, "n_spools", 0):
+        if getattr(f, "n_spools", 0) or getattr(f, "n_static", 0):
             X = Y[:, f.x]
             lift = np.zeros((n_t, len(f.names)))
             for i in range(f.n_spools):
                 ch[lay.names[f.x.start + i]] = X[:, i]
                 lift[:, f.valve[i]] += f.sigma[i] * ramp(X[:, i], 1e-6)
+            if f.n_static:  # a quasi-static spool's lift is its drop's (no state)
+                X = f.static_lifts(p_all[:, f.a] - p_all[:, f.z])
+                for i, name in enumerate(f.qs_names):
+                    ch[name] = X[:, i]
+                    lift[:, f.qs_valve[i]] += f.qs_sigma[i] * ramp(X[:, i], 1e-6)
             for j, name in enumerate(f.names):
                 ch[f"valve.{name}.lift"] = lift[:, j]
     for fam, idx in system.volume_terms:

@@ -12,7 +12,7 @@ slots of the float array, and returns a :class:`CompiledRHS`, whose ``rhs`` is o
 The physics is not written here. Every equation the kernel evaluates is a law
 (:mod:`hisnet.physics.laws`) in the file named for it, the same function ``System.rhs`` calls with
 arrays: the fluid's ``fluid_properties`` (liquid, entrained gas, cavity), the accumulator's
-``gas_volume``, the spool's ``spool_acceleration``, ``open_area`` and ``valve_flow``, the pipe
+``gas_volume``, the spool's ``spool_acceleration``, ``static_lift``, ``open_area`` and ``valve_flow``, the pipe
 segment's ``segment_acceleration``, ``friction_drop``, ``unsteady_friction_rate`` and
 ``resistive_flow``, the ``tyre_force`` and the ``end_stop_force``. This module holds the loops over
 the elements, the sums of the mass balance and the mechanics, and the packing. The kernel module
@@ -82,7 +82,7 @@ from hisnet.physics.components import NODE_TYPES as NODE_CLASSES
 from hisnet.physics.components.accumulators import gas_volume
 from hisnet.physics.components.base import TwoPortFamily
 from hisnet.physics.components.pipes import friction_drop, resistive_flow, segment_acceleration, unsteady_friction_rate
-from hisnet.physics.components.valves import open_area, spool_acceleration, valve_flow
+from hisnet.physics.components.valves import open_area, spool_acceleration, static_lift, valve_flow
 from hisnet.physics.fluid import P_ATM, Fluid, fluid_enthalpy, fluid_properties
 from hisnet.physics.vehicle import Mechanics, end_stop_force, tyre_force
 
@@ -517,22 +517,30 @@ def _rhs_kernel(y, f_ext, q_src, zr, zrd, out, fp, ip):
     cd = _fs(fp, ip, F_SP_CD)
     for j in range(len(val_col)):
         cda[j] = 0.0
+    face_sigma = _fs(fp, ip, F_SP_FACE_SIGMA)
+    preload = _fs(fp, ip, F_SP_PRELOAD)
+    k_sp = _fs(fp, ip, F_SP_K)
+    x_max = _fs(fp, ip, F_SP_XMAX)
+    kf_width = _fs(fp, ip, F_SP_KF_WIDTH)
+    k_c = _fs(fp, ip, F_SP_KC)
     for i in range(len(sp_valve)):
-        cda[sp_valve[i]] += cd[i] * open_area(y[sp_x[i]], width[i])
+        if sp_x[i] >= 0:
+            x = y[sp_x[i]]
+        else:  # a quasi-static spool: no state, its lift is its drop's
+            x = static_lift(
+                p_all[sp_a[i]] - p_all[sp_z[i]], face_sigma[i], preload[i], k_sp[i], kf_width[i], k_c[i], x_max[i]
+            )
+        cda[sp_valve[i]] += cd[i] * open_area(x, width[i])
     for j in range(len(val_col)):
         flows[val_col[j]] = valve_flow(p_all[a[j]] - p_all[z[j]], root[j], dpt[j], bleed[j] + cda[j])
 
     # -- the edges' own states ------------------------------------------------------------------------
-    face_sigma = _fs(fp, ip, F_SP_FACE_SIGMA)
-    preload = _fs(fp, ip, F_SP_PRELOAD)
-    k_sp = _fs(fp, ip, F_SP_K)
     c_sp = _fs(fp, ip, F_SP_C)
-    x_max = _fs(fp, ip, F_SP_XMAX)
-    kf_width = _fs(fp, ip, F_SP_KF_WIDTH)
-    k_c = _fs(fp, ip, F_SP_KC)
     c_c = _fs(fp, ip, F_SP_CC)
     inv_m = _fs(fp, ip, F_SP_INV_M)
     for i in range(len(sp_valve)):
+        if sp_x[i] < 0:
+            continue
         x = y[sp_x[i]]
         xv = y[sp_v[i]]
         dp = p_all[sp_a[i]] - p_all[sp_z[i]]
@@ -1175,6 +1183,17 @@ def _pack(system) -> tuple[_Pack, _Pack]:
                 attrs = dict(face_sigma="_face_sigma", kf_width="_kf_width", inv_m="_inv_m")
                 for k in spool_keys:
                     spl[k] += list(getattr(f, attrs.get(k, k)))
+            if f.n_static:  # in the same arrays, with no states (x = v = -1) and no mass or damping
+                n = f.n_static
+                spl["valve"] += list(first + f.qs_valve)
+                spl["x"] += [-1] * n
+                spl["v"] += [-1] * n
+                spl["a"] += list(f.a[f.qs_valve])
+                spl["z"] += list(f.z[f.qs_valve])
+                qs = dict(face_sigma=f.qs_face_sigma, preload=f.qs_preload, k=f.qs_k, width=f.qs_width)
+                qs.update(x_max=f.qs_x_max, cd=f.qs_cd, kf_width=f.qs_kf_width, k_c=f.qs_k_c)
+                for k in spool_keys:
+                    spl[k] += list(qs.get(k, np.zeros(n)))
         else:  # pipe
             res["col"] += list(cols[f.res_cols])
             res["a"] += list(f.res_a)

@@ -7,7 +7,9 @@ merely to O(dp/beta). Pipe momentum is written on enthalpy differences, spools s
 as they move, so the total stored energy (mechanical, fluid compression, walls, gas, fluid
 kinetic, spools) changes only by the work of the external load and the (non-negative)
 dissipation. The steady flow-force model of the spools is the one non-conservative term; it is
-switched off where the energy balance is checked exactly.
+switched off where the energy balance is checked exactly. Every check runs twice: with the spools'
+dynamics, and with every spool quasi-static (no states, no stored energy: its valve only dissipates,
+whatever its flow force).
 """
 
 import numpy as np
@@ -16,16 +18,18 @@ import pytest
 import hisnet
 from hisnet.run.solve import SolverOptions, integrate_scenario
 
-NO_FLOW_FORCE = {
-    f"edges.{v}.{d}.flow_force_coefficient": 0
+SPOOLS = [
+    f"edges.{v}.{d}"
     for v in ("v_left_top", "v_right_top", "v_left_bottom", "v_right_bottom", "v_acc1", "v_acc2")
     for d in ("forward", "reverse")
-}
+]
+NO_FLOW_FORCE = {f"{s}.flow_force_coefficient": 0 for s in SPOOLS}
+QUASI_STATIC = {f"{s}.model": "quasi_static" for s in SPOOLS}
 
 
-@pytest.fixture(scope="module")
-def run(halfcar_path):
-    circuit = hisnet.load(halfcar_path, overrides=NO_FLOW_FORCE)
+@pytest.fixture(scope="module", params=["dynamic", "quasi_static"])
+def run(halfcar_path, request):
+    circuit = hisnet.load(halfcar_path, overrides=NO_FLOW_FORCE if request.param == "dynamic" else QUASI_STATIC)
     system = hisnet.assemble(circuit)
     scenario = circuit.scenario("roll_50kNm")
     scenario.end_time = 0.25

@@ -104,6 +104,18 @@ CASES = {
     "mixed_bleed_only": (re.sub(r",\s*(forward|reverse): \{[^}]*\}", "", MIXED), None, None),
     "mixed_one_bleed_only": (re.sub(r",\s*forward: \{[^}]*\}", "", MIXED), None, None),
     "mixed_pipe_models": (MIXED.replace("\ninitial:", MORE_PIPES), None, None),
+    # both valves' spools quasi-static, v1's soft and cracking early: perturbed drops reach its seat's
+    # band, mid-lift and its stop
+    "mixed_quasi_static": (
+        MIXED.replace("forward: {cracking_pressure: 1 MPa", "forward: {model: quasi_static, cracking_pressure: 50 kPa")
+        .replace(
+            "max_lift: 1.5 mm,\n                 spring_stiffness: 20 kN/m, spool_mass: 5 g}",
+            "max_lift: 1.5 mm,\n                 spring_stiffness: 5 kN/m}",
+        )
+        .replace("reverse: {cracking_pressure", "reverse: {model: quasi_static, cracking_pressure"),
+        None,
+        None,
+    ),
     "mixed_check_valves": (MIXED.replace("\ninitial:", CHECK_VALVES), None, None),
     "resistive_between_tanks": (rig(tank(2.1), tank(2.0), "model: resistive"), "hold", 0.1),
     "resistive_to_junction": (rig(tank(2.1), CLOSED, "model: resistive"), "hold", 0.1),
@@ -233,6 +245,29 @@ def edge_states(system, rng):
             y[f.x] = table[np.arange(f.n_spools) % len(choices), np.arange(f.n_spools)]
             y[f.v] = rng.uniform(-0.2, 0.2, f.n_spools)
     out["spools"] = y
+    # quasi-static spools: each drop set where its rest point is in the seat's band, mid-lift, in the
+    # stop's band and beyond it (sigma*dp = (F0 + k*x)/(A_s - K_f*w*x) has free lift x)
+    # (of x_max, and of LIFT_EPS beyond that)
+    for j, (of_max, of_eps) in enumerate(((0, -0.4), (0, 0.6), (0.5, 0), (1, -0.3), (1, 0.7), (1.3, 0))):
+        y = perturbed_state(system, rng)
+        p = np.concatenate([system.pressures(y), system.p_fixed])
+        set_nodes = set()
+        spools = [(f, i) for f in system.edge_families for i in range(getattr(f, "n_static", 0))]
+        # those at a fixed pressure first: a drop set later must not move a node an earlier one read
+        spools.sort(key=lambda fi: max(fi[0].a[fi[0].qs_valve[fi[1]]], fi[0].z[fi[0].qs_valve[fi[1]]]) < n_p)
+        for f, i in spools:
+            x = of_max * f.qs_x_max[i] + of_eps * LIFT_EPS
+            sigma = f.qs_sigma[i]
+            dp = sigma * (f.qs_preload[i] + f.qs_k[i] * x) / (abs(f.qs_face_sigma[i]) - f.qs_kf_width[i] * x)
+            a, z = int(f.a[f.qs_valve[i]]), int(f.z[f.qs_valve[i]])
+            if a < n_p and a not in set_nodes:
+                p[a] = p[z] + dp
+                set_nodes.add(a)
+            elif z < n_p and z not in set_nodes:
+                p[z] = p[a] - dp
+                set_nodes.add(z)
+        if set_nodes:
+            out[f"quasi_static_spools_{j}"] = system.state_at(y, p[:n_p])
     if len(system.stop_corner):
         q = system.mq
         for label, offsets in (("beyond", (2e-4, -3e-4)), ("band", (0.4 * STOP_EPS, -0.6 * STOP_EPS))):
@@ -339,6 +374,7 @@ def test_the_cases_cover_every_feature(cases):
             if f.type_name == "damper_valve":
                 spools = [sum(e.values.get(d) is not None for d in ("forward", "reverse")) for e in f.elements]
                 seen |= {f"valve with {k} spools" for k in spools}
+                seen |= {"quasi-static spool" for _ in range(f.n_static)} | {"dynamic spool" for _ in range(f.n_spools)}
         if len(s.stop_corner):
             seen.add("end stops")
         if s.source_names:
@@ -352,6 +388,7 @@ def test_the_cases_cover_every_feature(cases):
     expected |= {"lumped", "resistive_inertive", "resistive", "friction steady", "friction unsteady", "friction none"}
     expected |= {"rigid wall"}
     expected |= {"valve with 0 spools", "valve with 1 spools", "valve with 2 spools", "flow source", "pitch"}
+    expected |= {"quasi-static spool", "dynamic spool"}
     assert expected <= seen, expected - seen
     two_port = {cls.type_name for cls in compiled.two_port_families()}
     assert set(compiled.EDGE_TYPES) | two_port == set(EDGE_TYPES) and set(compiled.NODE_TYPES) == set(NODE_TYPES)
@@ -425,7 +462,7 @@ def forward_jacobian(kernel, typical, y, f_ext, q_src, road):
     return J
 
 
-JACOBIAN_CASES = ["halfcar", "fullcar", "mixed", "mixed_pipe_models", "end_stops", "water_hammer"]
+JACOBIAN_CASES = ["halfcar", "fullcar", "mixed", "mixed_pipe_models", "mixed_quasi_static", "end_stops", "water_hammer"]
 
 
 @pytest.mark.parametrize("name", JACOBIAN_CASES)

@@ -2,7 +2,9 @@
 
 Every pressure drop of the sweep gets its own pair of reservoirs with one damper valve between them,
 all in one circuit, integrated by hisnet.simulate until the spools are at rest. The steady lift and
-flow are compared with the spool force balance of eq. (9) solved by hand (closed form below).
+flow are compared with the spool force balance of eq. (9) solved by hand (closed form below), for
+both spool models: ``dynamic`` (eq. 9 integrated to rest) and ``quasi_static`` (its rest point at
+once), which must give the same characteristic.
 """
 
 from __future__ import annotations
@@ -13,6 +15,7 @@ import numpy as np
 import pytest
 
 import hisnet
+from hisnet.errors import SchemaError
 from hisnet.input.scenarios import Scenario
 from hisnet.physics.components.orifices import orifice_flow
 from hisnet.physics.components.valves import LIFT_EPS
@@ -31,8 +34,9 @@ CD = 0.7
 CRACK = {+1: 1.0e6, -1: 0.5e6}  # forward, reverse
 # The seat contact and the open area are smoothed over |x| < LIFT_EPS; on a seat of stiffness k_c that
 # is the last (k + k_c)*LIFT_EPS/A_s = 0.2 MPa below the cracking pressure, where a closed spool leaks
-# at most w*LIFT_EPS/4 (0.8 % of the bleed area).
-SEAT_BAND = (K + K_C) * LIFT_EPS / FACE
+# at most w*LIFT_EPS/4 (0.8 % of the bleed area). A quasi-static spool has no seat contact: its band
+# is the last (k + K_f*w*dp)*LIFT_EPS/A_s, under 1 kPa.
+SEAT_BAND = {"dynamic": (K + K_C) * LIFT_EPS / FACE, "quasi_static": (K + K_F * WIDTH * 1e6) * LIFT_EPS / FACE}
 
 SWEEP = [0.2e6, 0.4e6, 0.6e6, 0.75e6, 0.9e6, 1.1e6, 1.3e6, 1.6e6, 2.0e6, 3.0e6, 4.0e6, 6.0e6]
 
@@ -46,6 +50,7 @@ templates:
   valve: &valve
     bleed_diameter: 1.0 mm
     forward: &spool
+      model: {model}
       cracking_pressure: 1.0 MPa
       spool_diameter: 8 mm
       port_diameter: 8 mm
@@ -58,7 +63,7 @@ initial: {pressure: 10 MPa}
 """
 
 
-def circuit_text() -> str:
+def circuit_text(model: str = "dynamic") -> str:
     nodes, edges = [], []
     for i, dp in enumerate(SWEEP):
         for tag, sign in (("pos", 1), ("neg", -1)):
@@ -67,7 +72,7 @@ def circuit_text() -> str:
             nodes.append(f"  a_{tag}{i}: {{type: reservoir, pressure: {up:.1f} Pa}}")
             nodes.append(f"  b_{tag}{i}: {{type: reservoir, pressure: {down:.1f} Pa}}")
             edges.append(f"  v_{tag}{i}: {{type: damper_valve, from: a_{tag}{i}, to: b_{tag}{i}, <<: *valve}}")
-    return VALVE + "nodes:\n" + "\n".join(nodes) + "\nedges:\n" + "\n".join(edges) + "\n"
+    return VALVE.replace("{model}", model) + "nodes:\n" + "\n".join(nodes) + "\nedges:\n" + "\n".join(edges) + "\n"
 
 
 def spool_lift(dp: float, sigma: int) -> float:
@@ -96,10 +101,12 @@ def valve_flow(dp: float, rho: float) -> float:
     return math.sqrt(2 / rho) * reg_root(dp, DP_T) * cda
 
 
-@pytest.fixture(scope="module")
-def sweep():
-    system = hisnet.assemble(hisnet.loads(circuit_text()))
+@pytest.fixture(scope="module", params=["dynamic", "quasi_static"])
+def sweep(request):
+    system = hisnet.assemble(hisnet.loads(circuit_text(request.param)))
     assert system.n_p == 0  # only reservoirs: the drops are imposed exactly
+    # a quasi-static spool has no states: the reservoirs leave none at all
+    assert system.n_states - system.mv.stop == (4 * len(SWEEP) * 2 if request.param == "dynamic" else 0)
     result = hisnet.simulate(system, Scenario("settle", end_time=0.08, output_interval=0.01))
     assert result.success, result.solver["message"]
     # flows are mass flows over the system's reference density: that is the rho of the orifice law
@@ -111,7 +118,7 @@ def sweep():
         for tag, sign in (("pos", 1), ("neg", -1)):
             q[sign * dp] = result[f"edge.v_{tag}{i}.q"]
             lift[sign * dp] = result[f"valve.v_{tag}{i}.lift"]
-    return q, lift, rho
+    return q, lift, rho, request.param
 
 
 def final(series):
@@ -119,7 +126,7 @@ def final(series):
 
 
 def test_steady_state_reached(sweep):
-    q, lift, rho = sweep
+    q, lift, rho, model = sweep
     for dp in q:
         assert final(lift[dp]) == pytest.approx(float(lift[dp][-2]), abs=1e-9)
         assert final(q[dp]) == pytest.approx(float(q[dp][-2]), rel=1e-6)
@@ -135,14 +142,14 @@ def test_hand_values_of_the_characteristic():
 
 @pytest.mark.parametrize("dp", [d for d in SWEEP] + [-d for d in SWEEP])
 def test_steady_lift_and_flow_match_force_balance(sweep, dp):
-    q, lift, rho = sweep
+    q, lift, rho, model = sweep
     sigma = 1 if dp > 0 else -1
     x = spool_lift(dp, sigma)
     if x > 0:  # the lift channel is signed: forward positive, reverse negative
         assert final(lift[dp]) == pytest.approx(sigma * x, rel=1e-4)
     else:
         assert abs(final(lift[dp])) < LIFT_EPS  # on the seat (within the contact smoothing)
-    if CRACK[sigma] - SEAT_BAND < abs(dp) < CRACK[sigma]:  # closed, leaking through the smoothing
+    if CRACK[sigma] - SEAT_BAND[model] < abs(dp) < CRACK[sigma]:  # closed, leaking through the smoothing
         assert abs(valve_flow(dp, rho)) < abs(final(q[dp])) < 1.01 * abs(valve_flow(dp, rho))
         assert np.sign(final(q[dp])) == sigma
     else:
@@ -151,8 +158,8 @@ def test_steady_lift_and_flow_match_force_balance(sweep, dp):
 
 @pytest.mark.parametrize("dp", [0.2e6, 0.4e6, 0.6e6, 0.75e6, -0.2e6])
 def test_below_cracking_only_the_bleed_flows(sweep, dp):
-    q, lift, rho = sweep
-    assert abs(dp) < CRACK[1 if dp > 0 else -1] - SEAT_BAND  # clear of the seat-contact smoothing
+    q, lift, rho, model = sweep
+    assert abs(dp) < CRACK[1 if dp > 0 else -1] - SEAT_BAND[model]  # clear of the seat-contact smoothing
     bleed = orifice_flow(dp, BLEED_CDA, rho, DP_T)
     assert final(q[dp]) == pytest.approx(bleed, rel=1e-9)
     # and that is the orifice law Cd*A*sqrt(2*dp/rho), less the regularisation's (1 + (dp_t/dp)^2)^(-1/4)
@@ -165,7 +172,7 @@ def effective_area(q, dp, rho):
 
 
 def test_above_cracking_the_spool_opens_and_flow_grows_faster(sweep):
-    q, _, rho = sweep
+    q, _, rho, model = sweep
     opening = [1.1e6, 1.3e6, 1.6e6, 2.0e6]  # forward spool between cracking and full lift
     assert all(CRACK[1] < dp < full_lift_pressure(1) for dp in opening)
     areas = [effective_area(q, dp, rho) for dp in opening]
@@ -183,7 +190,7 @@ def test_above_cracking_the_spool_opens_and_flow_grows_faster(sweep):
 
 
 def test_beyond_full_lift_the_area_is_constant(sweep):
-    q, lift, rho = sweep
+    q, lift, rho, model = sweep
     full = BLEED_CDA + CD * WIDTH * X_MAX
     for dp in (3.0e6, 4.0e6, 6.0e6, -2.0e6, -3.0e6, -6.0e6):
         assert abs(dp) > full_lift_pressure(1 if dp > 0 else -1)
@@ -195,7 +202,7 @@ def test_beyond_full_lift_the_area_is_constant(sweep):
 
 
 def test_different_cracking_pressures_make_it_asymmetric(sweep):
-    q, _, rho = sweep
+    q, _, rho, model = sweep
     # between the two cracking pressures the reverse spool is open and the forward one is closed
     for dp in (0.6e6, 0.75e6, 0.9e6):
         assert CRACK[-1] < dp < CRACK[1]
@@ -207,3 +214,19 @@ def test_different_cracking_pressures_make_it_asymmetric(sweep):
     # below both cracking pressures, and beyond both full lifts, it is symmetric again
     assert -final(q[-0.2e6]) == pytest.approx(final(q[0.2e6]), rel=1e-12)
     assert -final(q[-6.0e6]) == pytest.approx(final(q[6.0e6]), rel=0.01)
+
+
+def test_a_quasi_static_spool_needs_no_mass_and_a_dynamic_one_does():
+    """``spool_mass`` is required unless the spool is quasi-static, and the error says so at its
+    YAML path; a model outside the two is refused with the choices named."""
+    text = circuit_text("quasi_static").replace("      spool_mass: 5 g\n", "")
+    hisnet.loads(text)  # no mass, no complaint
+    with pytest.raises(SchemaError) as info:
+        hisnet.loads(circuit_text("dynamic").replace("      spool_mass: 5 g\n", ""), file="valve.yaml")
+    issue = next(i for i in info.value.issues if i.path == "edges.v_pos0.forward.spool_mass")
+    assert "needed unless `model: quasi_static`" in issue.message and issue.file == "valve.yaml"
+    with pytest.raises(SchemaError) as info:
+        hisnet.loads(circuit_text("quasistatic"))
+    issue = next(i for i in info.value.issues if i.path == "edges.v_pos0.forward.model")
+    assert "quasi_static" in str(issue.expected) and "quasistatic" in issue.found
+    assert issue.hint == "did you mean 'quasi_static'?"

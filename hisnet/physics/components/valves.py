@@ -26,11 +26,28 @@ A moving spool displaces ``A_s*dx`` of fluid from the downstream to the upstream
 pushed by ``sigma*dp``), so the fluid work ``A_s*sigma*dp*x'`` on the spool is taken from the
 nodes' volumes: the coupling is exact in mass and energy. The steady flow-force model is not
 strictly conservative; set ``flow_force_coefficient: 0`` to remove it.
+
+**Quasi-static spools** (``model: quasi_static`` in a spool's group). The spool is taken to sit at
+the rest point of eq. (9) for the drop of the moment (``x' = x'' = 0``), so it has no states and
+its lift is a function of ``dp`` (:func:`static_lift`)::
+
+    x_free = (A_s*sigma*dp - F_0) / (k_s + K_f*w*|dp|)          (between seat and stop)
+    x      = x_free - ramp(x_free - x_max) * k_c/(k_s + K_f*w*|dp| + k_c)
+
+which is the dynamic spool's steady state exactly (on the stop it yields by the excess force over
+``k_c``; below the cracking pressure ``x_free < 0`` and the open area ``w*ramp(x)`` is zero). It
+drops the spool's inertia and damping, a lag of about ``c_s/k_s`` (2.2 ms for the shipped
+chamber valves' 20 N*s/m on 9 kN/m) and the displaced volume ``A_s*dx``, so the valve stores no
+energy and only dissipates ``Q*dp``: mass and energy stay exact for this model too. It removes
+the spools' fast states, which set most of the steps on a rough road (``tools/bench.py --ride``
+reports the ride figures both ways); ``spool_mass``, ``damping`` and ``seat_damping_ratio`` are
+then not used.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -58,6 +75,23 @@ SPOOL_PARAMS = (
     ),
     positive("seat_stiffness", "stiffness", "contact stiffness of seat and stop", default=1.0e7),
     Param("seat_damping_ratio", "dimensionless", "damping ratio of the contact on seat and stop", default=1.0, low=0.0),
+)
+
+#: a damper valve spool's models (module docstring): eq. (9) with its states, or its rest point
+SPOOL_MODELS = ("dynamic", "quasi_static")
+#: a damper valve's spool: :data:`SPOOL_PARAMS` and the choice of model (a check valve's poppet is
+#: always dynamic); a quasi-static spool needs no mass
+DAMPER_SPOOL_PARAMS = tuple(
+    replace(p, required_unless=("model", "quasi_static")) if p.name == "spool_mass" else p for p in SPOOL_PARAMS
+) + (
+    Param(
+        "model",
+        "choice",
+        "`dynamic` (eq. 9: the spool's lift and rate are states) or `quasi_static` (the lift is eq. 9's "
+        "rest point for the drop of the moment: no states; mass and damping are then not used)",
+        default="dynamic",
+        choices=SPOOL_MODELS,
+    ),
 )
 
 #: width of the smoothing of contacts and open area, m (well below any lift of interest)
@@ -102,6 +136,16 @@ def spool_acceleration(dp, x, v, face_sigma, preload, k, c, kf_width, k_c, c_c, 
 
 
 @law
+def static_lift(dp, face_sigma, preload, k, kf_width, k_c, x_max):
+    """The lift of a quasi-static spool at the drop ``dp`` (the module docstring): eq. (9)'s rest
+    point, negative below the cracking pressure (a closed spool, no open area), past ``x_max`` by
+    the excess force over the stop's ``k_c``. The arguments are :func:`spool_acceleration`'s."""
+    stiffness = k + kf_width * np.abs(dp)
+    free = (face_sigma * dp - preload) / stiffness
+    return free - ramp(free - x_max, LIFT_EPS) * (k_c / (stiffness + k_c))
+
+
+@law
 def open_area(x, width):
     """The open area of a port edge of ``width`` at lift ``x``, m^2: ``w*ramp(x)``."""
     return width * ramp(x, LIFT_EPS)
@@ -130,8 +174,8 @@ class DamperValves(EdgeFamily):
         positive("bleed_diameter", "length", "diameter of the always-open bleed hole", example="1.0 mm"),
         discharge_coefficient("bleed_discharge_coefficient", "discharge coefficient of the bleed"),
         TRANSITION_PRESSURE,
-        Group("forward", "spool opening for flow from `from` to `to` (omit: bleed only)", SPOOL_PARAMS),
-        Group("reverse", "spool opening for flow from `to` to `from` (omit: bleed only)", SPOOL_PARAMS),
+        Group("forward", "spool opening for flow from `from` to `to` (omit: bleed only)", DAMPER_SPOOL_PARAMS),
+        Group("reverse", "spool opening for flow from `to` to `from` (omit: bleed only)", DAMPER_SPOOL_PARAMS),
     )
 
     def check(self, ctx) -> None:
@@ -188,17 +232,19 @@ class DamperValves(EdgeFamily):
         bleed = math.pi * self.array("bleed_diameter") ** 2 / 4.0
         self.bleed_cda = self.array("bleed_discharge_coefficient") * bleed
         self.dp_t = self.array("transition_pressure")
-        spools = []
+        spools, static = [], []
         for j, e in enumerate(self.elements):
             for direction, sigma in (("forward", 1.0), ("reverse", -1.0)):
-                if e.values.get(direction) is not None:
-                    spools.append((j, direction, sigma, e.values[direction]))
+                sp = e.values.get(direction)
+                if sp is not None:
+                    (static if sp.get("model") == "quasi_static" else spools).append((j, direction, sigma, sp))
+        # the dynamic spools (eq. 9, with states): n_spools, valve, sigma and the arrays below
         self.n_spools = len(spools)
         self.valve = np.array([s[0] for s in spools], dtype=int)
         self.sigma = np.array([s[2] for s in spools])
 
-        def col(key):
-            return np.array([s[3][key] for s in spools], dtype=float)
+        def col(key, of=spools):
+            return np.array([s[3][key] for s in of], dtype=float)
 
         self.face = math.pi * col("spool_diameter") ** 2 / 4.0
         self.preload = col("cracking_pressure") * self.face
@@ -216,6 +262,20 @@ class DamperValves(EdgeFamily):
         self._face_sigma = self.face * self.sigma
         self._kf_width = self.k_f * self.width
         self._inv_m = 1.0 / self.m
+        # the quasi-static spools (no states, :func:`static_lift`): the same arrays, prefixed qs_
+        self.n_static = len(static)
+        self.qs_valve = np.array([s[0] for s in static], dtype=int)
+        self.qs_sigma = np.array([s[2] for s in static])
+        face = math.pi * col("spool_diameter", static) ** 2 / 4.0
+        self.qs_face_sigma = face * self.qs_sigma
+        self.qs_preload = col("cracking_pressure", static) * face
+        self.qs_k = col("spring_stiffness", static)
+        self.qs_width = math.pi * col("port_diameter", static)
+        self.qs_kf_width = col("flow_force_coefficient", static) * self.qs_width
+        self.qs_k_c = col("seat_stiffness", static)
+        self.qs_x_max = col("max_lift", static)
+        self.qs_cd = col("discharge_coefficient", static)
+        self.qs_names = [f"valve.{self.names[s[0]]}.{s[1]}.lift" for s in static]
         base = [f"valve.{self.names[s[0]]}.{s[1]}.lift" for s in spools]
         self.x = b.add_states("lift", base, typical=LIFT_TYPICAL)
         self.v = b.add_states("lift_rate", [n + ".dot" for n in base], typical=rate_typical(self.k, self.m))
@@ -224,6 +284,19 @@ class DamperValves(EdgeFamily):
             j = self.valve[i]
             b.add_spool_geom(int(self.a[j]), self.x.start + i, self.sigma[i] * self.face[i])
             b.add_spool_geom(int(self.z[j]), self.x.start + i, -self.sigma[i] * self.face[i])
+
+    def static_lifts(self, dp):
+        """The lift of each quasi-static spool (m, :func:`static_lift`) at the valves' drops ``dp``
+        (the last axis runs over the valves)."""
+        return static_lift(
+            dp[..., self.qs_valve],
+            self.qs_face_sigma,
+            self.qs_preload,
+            self.qs_k,
+            self.qs_kf_width,
+            self.qs_k_c,
+            self.qs_x_max,
+        )
 
     # -- initial state --------------------------------------------------------------------------
     def rest_lift(self):
@@ -236,6 +309,9 @@ class DamperValves(EdgeFamily):
         if self.n_spools:
             x = w.y[self.x]
             cda += np.bincount(self.valve, self.cd * open_area(x, self.width), minlength=len(self.a))
+        if self.n_static:
+            area = self.qs_cd * open_area(self.static_lifts(dp), self.qs_width)
+            cda += np.bincount(self.qs_valve, area, minlength=len(self.a))
         return valve_flow(dp, self.root, self.dp_t, cda)
 
     def derivatives(self, w, dy):
