@@ -173,27 +173,33 @@ def _end_stops(system, t, Y, P, rep: _Report) -> None:
 
 
 def _spools(system, t, Y, P, rep: _Report) -> None:
+    p_all = None
     for f in system.edge_families:
-        if not getattr(f, "n_spools", 0):
+        if not (getattr(f, "n_spools", 0) or getattr(f, "n_static", 0)):
             continue
-        X = Y[:, f.x]
-        for i in range(f.n_spools):
-            at_stop = X[:, i] >= f.x_max[i]
+        spools = [(f.valve[i], f.sigma[i], f.x_max[i], Y[:, f.x.start + i]) for i in range(f.n_spools)]
+        if f.n_static:  # a quasi-static spool's lift is its drop's (no state)
+            if p_all is None:
+                p_all = np.concatenate([P, np.broadcast_to(system.p_fixed, (len(t), len(system.p_fixed)))], axis=1)
+            X = f.static_lifts(p_all[:, f.a] - p_all[:, f.z])
+            spools += [(f.qs_valve[i], f.qs_sigma[i], f.qs_x_max[i], X[:, i]) for i in range(f.n_static)]
+        for valve, sigma, x_max, x in spools:
+            at_stop = x >= x_max
             k = _first(at_stop)
             if k is None:
                 continue
-            el = f.elements[f.valve[i]]
-            direction = "forward" if f.sigma[i] > 0 else "reverse"
+            el = f.elements[valve]
+            direction = "forward" if sigma > 0 else "reverse"
             rep.add(
                 el,
                 f"{direction}.max_lift",
                 "spool",
                 t[k],
                 f"valve {el.name}: the {direction} spool reached its stop (fully open, max_lift "
-                f"{1e3 * f.x_max[i]:.3g} mm) at t = {t[k]:.3f} s and stayed there {1e3 * _duration(t, at_stop):.3g} "
+                f"{1e3 * x_max:.3g} mm) at t = {t[k]:.3f} s and stayed there {1e3 * _duration(t, at_stop):.3g} "
                 "ms: the valve then acts as a fixed orifice",
-                expected=f"a lift below max_lift {1e3 * f.x_max[i]:.3g} mm",
-                found=f"{1e3 * float(X[:, i].max()):.3g} mm",
+                expected=f"a lift below max_lift {1e3 * x_max:.3g} mm",
+                found=f"{1e3 * float(x.max()):.3g} mm",
                 hint="a larger max_lift or port_diameter if the damping should keep rising with the flow",
             )
 

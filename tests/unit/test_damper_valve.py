@@ -230,3 +230,20 @@ def test_a_quasi_static_spool_needs_no_mass_and_a_dynamic_one_does():
     issue = next(i for i in info.value.issues if i.path == "edges.v_pos0.forward.model")
     assert "quasi_static" in str(issue.expected) and "quasistatic" in issue.found
     assert issue.hint == "did you mean 'quasi_static'?"
+
+
+@pytest.mark.parametrize("model", ["dynamic", "quasi_static"])
+def test_a_spool_on_its_stop_is_reported_whatever_its_model(model):
+    """The run's events name the spools that reached their stop (the drops beyond full lift) and no
+    other, for a quasi-static spool (its lift from its drop) as for a dynamic one (its state)."""
+    result = hisnet.simulate(
+        hisnet.assemble(hisnet.loads(circuit_text(model))), Scenario("settle", end_time=0.02, output_interval=0.01)
+    )
+    assert result.success
+    at_stop = {e["path"] for e in result.meta["events"] if e["kind"] == "spool"}
+    expected = set()
+    for i, dp in enumerate(SWEEP):
+        for tag, sigma in (("pos", 1), ("neg", -1)):
+            if dp > full_lift_pressure(sigma) * 1.01:
+                expected.add(f"edges.v_{tag}{i}.{'forward' if sigma > 0 else 'reverse'}.max_lift")
+    assert len(expected) >= 6 and at_stop == expected
