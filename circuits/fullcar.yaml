@@ -213,6 +213,8 @@ scenarios:
   # The same car on springs alone (its circuits removed), as issue 18 compares it:
   #   hisnet run circuits/fullcar.yaml -s road_class_c_20ms --set cylinders=null --set nodes=null --set edges=null
   # and `hisnet ride RUN_DIR` for the comfort and road-holding figures of a run saved with --out.
+  # A lighter model for long records (README, "Ride on rough roads"): `model: quasi_static` in the template
+  # `spool` and `model: resistive_inertive` in the template `line`.
   road_class_b_20ms:
     end_time: 60 s
     output_interval: 2 ms

@@ -903,56 +903,95 @@ def _ride_numbers(figs: dict) -> dict[str, float]:
     return out
 
 
+#: the ride benchmark's lighter models, each run at the circuit's tolerance beside the shipped one:
+#: label -> (every damper-valve spool quasi-static, every pipe's model or None to keep it)
+RIDE_MODELS = {
+    "quasi-static spools": (True, None),
+    "quasi-static spools, resistive_inertive pipes": (True, "resistive_inertive"),
+}
+
+
+def ride_model_overrides(circuit_path: str, quasi_static: bool, pipe_model: str | None) -> dict:
+    """Overrides that make every damper-valve spool of a circuit quasi-static and give every pipe
+    ``pipe_model`` (:data:`RIDE_MODELS`)."""
+    circuit = hisnet.load(ROOT / circuit_path)
+    out = pipe_overrides(circuit_path, {"model": pipe_model}) if pipe_model else {}
+    if quasi_static:
+        for n, e in circuit.edges.items():
+            if e.type == "damper_valve":
+                out.update({f"edges.{n}.{d}.model": "quasi_static" for d in ("forward", "reverse") if e.values.get(d)})
+    return out
+
+
 def ride_study(args, command: str) -> int:
     """--ride: the full car on the class C road at 20 m/s for ``--ride-end-time`` (60 s): wall time
     and steps at the circuit's solver settings, and the ride figures' (:func:`hisnet.analysis.ride.ride_figures`)
-    and the accelerations' agreement with a run at ``--ride-tight-rtol``; its own section of ``--out``."""
+    and the accelerations' agreement with a run at ``--ride-tight-rtol``; the same for the lighter
+    models of :data:`RIDE_MODELS` against that run; its own section of ``--out``."""
     from hisnet.analysis.ride import ride_figures
 
     out = Path(args.out)
     before = os.getloadavg()
     circuit_path, name = RIDE_CASE
-    circuit = hisnet.load(ROOT / circuit_path)
-    system = hisnet.assemble(circuit)
-    scenario = circuit.scenario(name)
-    scenario.end_time = args.ride_end_time
-    base = SolverOptions.from_circuit(circuit)
     runs = {}
-    for label, opts in (("default", base), ("tight", SolverOptions.from_circuit(circuit, rtol=args.ride_tight_rtol))):
-        print(f"== ride: {label} (rtol {opts.rtol:g}) to t = {scenario.end_time:g} s", flush=True)
-        stats, result = _timed_simulate(system, scenario, opts, "the ride run")
-        stats["figures"] = _ride_numbers(ride_figures(result))
+    plans = [("default", {}, None), ("tight", {}, args.ride_tight_rtol)]
+    plans += [(label, ride_model_overrides(circuit_path, *m), None) for label, m in RIDE_MODELS.items()]
+    for label, overrides, rtol in plans:
+        circuit = hisnet.load(ROOT / circuit_path, overrides=overrides)
+        system = hisnet.assemble(circuit)
+        scenario = circuit.scenario(name)
+        scenario.end_time = args.ride_end_time
+        opts = SolverOptions.from_circuit(circuit, **({"rtol": rtol} if rtol else {}))
+        print(
+            f"== ride: {label} (rtol {opts.rtol:g}, {system.n_states} states) to t = {scenario.end_time:g} s",
+            flush=True,
+        )
+        stats, result = _timed_simulate(system, scenario, opts, f"the ride run ({label})")
+        stats.update(figures=_ride_numbers(ride_figures(result)), states=system.n_states)
         runs[label] = (stats, result)
         print(f"   {stats['wall']:.1f} s wall, {stats['steps']} steps", flush=True)
-    (d, rd), (tt, rt) = runs["default"], runs["tight"]
+    tt, rt = runs["tight"]
+    compared = [k for k in runs if k != "tight"]
     rows = []
     for key, ref in tt["figures"].items():
-        v = d["figures"][key]
-        rows.append(f"| {key} | {v:.5g} | {ref:.5g} | {abs(v - ref) / abs(ref):.2e} |")
+        cells = [
+            f"{runs[k][0]['figures'][key]:.5g} ({abs(runs[k][0]['figures'][key] - ref) / abs(ref):.1e})"
+            for k in compared
+        ]
+        rows.append(f"| {key} | {ref:.5g} | " + " | ".join(cells) + " |")
     record = []
-    for ch in ("body.bounce.ddot", "body.roll.ddot", "body.pitch.ddot"):
-        a, b = np.asarray(rd[ch]), np.asarray(rt[ch])
-        record.append(f"{ch} {float(np.max(np.abs(a - b)) / np.max(np.abs(b))):.2e}")
+    for k in compared:
+        rd = runs[k][1]
+        errs = []
+        for ch in ("body.bounce.ddot", "body.roll.ddot", "body.pitch.ddot"):
+            a, b = np.asarray(rd[ch]), np.asarray(rt[ch])
+            errs.append(f"{ch} {float(np.max(np.abs(a - b)) / np.max(np.abs(b))):.2e}")
+        record.append(f"- {k}: {', '.join(errs)}")
     load = load_text(before, os.getloadavg())
-    sim = scenario.end_time
+    sim = args.ride_end_time
     lines = [
         RIDE_HEADING,
         "",
-        f"Reproduce: `{command}`. `{name}` of `{circuit_path}` (issue 18's benchmark) for {sim:g} s; "
-        f"the circuit's solver settings against rtol {args.ride_tight_rtol:g}; {load}.",
+        f"Reproduce: `{command}`. `{name}` of `{circuit_path}` (issue 18's benchmark) for {sim:g} s; the "
+        f"circuit as shipped at its solver settings (`default`) and at rtol {args.ride_tight_rtol:g} (`tight`), and "
+        "two lighter models at the circuit's settings: `model: quasi_static` on every damper-valve spool, and "
+        "with it every pipe `model: resistive_inertive`; the whole `hisnet.simulate` timed, one run each; "
+        f"{load}.",
         "",
-        "| run | rtol | wall (s) | steps | steps per simulated second | wall per simulated second (s) |",
-        "|---|---|---|---|---|---|",
+        "| run | states | rtol | wall (s) | steps | steps per simulated second | wall per simulated second (s) |",
+        "|---|---|---|---|---|---|---|",
         *[
-            f"| {lab} | {s['rtol']:g} | {s['wall']:.1f} | {s['steps']} | {s['steps'] / sim:.0f} "
-            f"| {s['wall'] / sim:.2f} |"
+            f"| {lab} | {s['states']} | {s['rtol']:g} | {s['wall']:.1f} | {s['steps']} "
+            f"| {s['steps'] / sim:.0f} | {s['wall'] / sim:.2f} |"
             for lab, (s, _) in runs.items()
         ],
         "",
-        f"The whole record, largest difference over the tight run's largest value: {', '.join(record)}.",
+        "The whole record, largest difference over the tight run's largest value:",
         "",
-        "| figure (from 1 s on) | default | tight | relative difference |",
-        "|---|---|---|---|",
+        *record,
+        "",
+        "| figure (from 1 s on) | tight | " + " | ".join(f"{k} (relative difference)" for k in compared) + " |",
+        "|---|---|" + "---|" * len(compared),
         *rows,
         "",
     ]
