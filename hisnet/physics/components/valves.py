@@ -82,7 +82,8 @@ SPOOL_MODELS = ("dynamic", "quasi_static")
 #: a damper valve's spool: :data:`SPOOL_PARAMS` and the choice of model (a check valve's poppet is
 #: always dynamic); a quasi-static spool needs no mass
 DAMPER_SPOOL_PARAMS = tuple(
-    replace(p, required_unless=("model", "quasi_static")) if p.name == "spool_mass" else p for p in SPOOL_PARAMS
+    replace(p, default=None, required_unless=("model", "quasi_static")) if p.name == "spool_mass" else p
+    for p in SPOOL_PARAMS
 ) + (
     Param(
         "model",
