@@ -151,11 +151,14 @@ def test_an_interrupt_during_a_direct_run_keeps_what_was_computed(half, monkeypa
     monkeypatch.setattr(native.NativeCvodeStepper, "step", step)
     sc = half.circuit.scenario("roll_50kNm")
     sc.end_time = 30.0  # far longer than 0.2 s of wall time
+    # Ctrl-C as a user's process takes it, whatever handler an earlier test in this process left
+    found = signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
         r = hisnet.simulate(half, sc, SolverOptions())
     finally:
         timer[0].cancel()
-    assert r.solver["status"] == "interrupted"
+        signal.signal(signal.SIGINT, found)
+    assert r.solver["status"] == "interrupted", (r.solver["status"], found)
     assert 0.0 < r.time[-1] < 30.0 and np.all(np.isfinite(r["body.roll"]))
 
 
