@@ -55,6 +55,7 @@ from pathlib import Path
 
 import numpy as np
 
+from hisnet.input.scenarios import road_record
 from hisnet.input.units import unit_factor  # noqa: F401 - hisnet.results.unit_factor, as before
 from hisnet.physics.smooth import ramp
 from hisnet.run import events
@@ -705,11 +706,10 @@ def derive_channels(system, Y: np.ndarray, t=None, scenario=None, P=None) -> dic
     for j, c in enumerate(mech.corner_names):
         ch[f"strut.{c}.compression"] = S[:, j]
     road = np.zeros((Y.shape[0], len(mech.corner_names)))
+    rec = road_record(scenario, t, mech.corner_names) if scenario is not None and t is not None else None
     if scenario is not None and t is not None and getattr(scenario, "road", None):
-        for k, tk in enumerate(t):
-            r = scenario.road_input(float(tk), mech.corner_names)
-            if r is not None:
-                road[k] = r[0]
+        if rec is not None:
+            road = rec[0]
         for j, c in enumerate(mech.corner_names):
             ch[f"road.{c}.z"] = road[:, j]
     wheels = Y[:, system.mq][:, mech.wheel]
@@ -798,6 +798,7 @@ def ride_channels(system, Y: np.ndarray, t=None, scenario=None, g: float = 9.806
     road = np.zeros((n_t, len(mech.corner_names)))
     road_rate = np.zeros_like(road)
     zeros_f, zeros_q = np.zeros(mech.n), np.zeros(len(names))
+    rec = None if scenario is None else road_record(scenario, t, mech.corner_names)
     for k in range(n_t):
         tk = float(t[k])
         if scenario is None:
@@ -809,7 +810,7 @@ def ride_channels(system, Y: np.ndarray, t=None, scenario=None, g: float = 9.806
                 else scenario.generalised_loads(tk, mech.n)
             )
             q_src = scenario.source_flows(tk, names) if names else zeros_q
-            r = scenario.road_input(tk, mech.corner_names)
+            r = None if rec is None else (rec[0][k], rec[1][k])
         if r is not None:
             road[k], road_rate[k] = r
         dy = rhs(tk, Y[k], f_ext, q_src, r)

@@ -111,6 +111,14 @@ class _Periodic:
         c0, c1, c2, c3 = self._rows[i]
         return ((c0 * u + c1) * u + c2) * u + c3, (3.0 * c0 * u + 2.0 * c1) * u + c2
 
+    def many(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`__call__` at each of the distances ``x``, operation for operation (the same floats)."""
+        xm = np.mod(x, self.length)
+        i = np.minimum((xm / self.spacing).astype(np.int64), self.coef.shape[1] - 1)
+        u = xm - i * self.spacing
+        c0, c1, c2, c3 = (self.coef[j, i] for j in range(4))
+        return ((c0 * u + c1) * u + c2) * u + c3, (3.0 * c0 * u + 2.0 * c1) * u + c2
+
 
 @dataclass
 class Profile:

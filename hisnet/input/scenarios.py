@@ -475,6 +475,16 @@ class TrackWheel:
         z, slope = self._path(self.track.start_distance + s + self.x)
         return z, slope * v
 
+    def many(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        """:meth:`__call__` at each of the times ``t`` (the same floats), or None where it cannot be
+        vectorised (a speed table or a profile other than a periodic spline)."""
+        v = self.track.speed.constant
+        many = getattr(self._path, "many", None)
+        if v is None or many is None:
+            return None
+        z, slope = many(self.track.start_distance + v * t + self.x)
+        return z, slope * v
+
     def breakpoints(self) -> list[float]:
         out = list(self.track.speed.breakpoints())
         nodes = self.track.profile.nodes
@@ -577,6 +587,24 @@ class Scenario:
                 zd[k] += dzd
         return z, zd
 
+    def road_record(self, times, corners: list[str]) -> tuple[np.ndarray, np.ndarray] | None:
+        """:meth:`road_input` at each of ``times``, as two arrays of rows (times) by ``corners``, or
+        None for a flat road: a road driven at a constant speed evaluated for all times at once (the
+        same floats as time by time), any other input time by time."""
+        if not self.road:
+            return None
+        t = np.asarray(times, dtype=float)
+        z = np.zeros((len(t), len(corners)))
+        zd = np.zeros((len(t), len(corners)))
+        for k, c in enumerate(corners):
+            for pr in self.road.get(c, ()):
+                both = pr.many(t) if hasattr(pr, "many") else None
+                if both is None:
+                    both = np.array([pr(float(tk), None) for tk in t]).reshape(len(t), 2).T
+                z[:, k] += both[0]
+                zd[:, k] += both[1]
+        return z, zd
+
     def source_flows(self, t: float, names: list[str], piece: float | None = None) -> np.ndarray:
         return np.array([self.flows[n](t, piece) if n in self.flows else 0.0 for n in names])
 
@@ -592,6 +620,20 @@ class Scenario:
             self.source_flows(0.0, sources, piece),
             self.road_input(0.0, corners, piece),
         )
+
+
+def road_record(scenario, times, corners: list[str]) -> tuple[np.ndarray, np.ndarray] | None:
+    """``scenario.road_input`` at each of ``times`` as two arrays of rows (times) by ``corners`` (m
+    and m/s), or None for a flat road: :meth:`Scenario.road_record` where the scenario has it, time
+    by time for any other object with a ``road_input`` (the frequency responses' drives)."""
+    if not getattr(scenario, "road", None):
+        return None
+    if hasattr(scenario, "road_record"):
+        return scenario.road_record(times, corners)
+    rows = [scenario.road_input(float(tk), corners) for tk in times]
+    if not rows or rows[0] is None:
+        return None
+    return np.array([r[0] for r in rows]), np.array([r[1] for r in rows])
 
 
 # -- reading scenario inputs from a circuit file ---------------------------------------------------

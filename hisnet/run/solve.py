@@ -46,6 +46,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from hisnet.errors import SolveError, warn_issues
+from hisnet.input.scenarios import road_record
 from hisnet.run import native
 
 log = logging.getLogger("hisnet")
@@ -734,17 +735,16 @@ def _energy_residual(system, scenario, t, Y, P=None) -> float:
     mid = 0.5 * (t[1:] + t[:-1])
     f_mid = np.array([scenario.generalised_loads(float(tm), n) for tm in mid])
     work = np.concatenate([[0.0], np.cumsum(np.sum(f_mid * np.diff(q, axis=0), axis=1))])
-    roads = [scenario.road_input(float(tk), mech.corner_names) for tk in t] if scenario.road else None
-    if roads is not None and roads[0] is not None:
-        zr = np.array([r[0] for r in roads])
-        zr_dot = np.array([r[1] for r in roads])
+    roads = road_record(scenario, t, mech.corner_names)
+    if roads is not None:
+        zr, zr_dot = roads
         tyre = mech.k_t * (zr - q[:, mech.wheel]) + mech.c_t * (zr_dot - v[:, mech.wheel])
         power = np.sum(tyre * zr_dot, axis=1)
         work = work + np.concatenate([[0.0], np.cumsum(0.5 * (power[1:] + power[:-1]) * np.diff(t))])
     else:
         roads = None
     pick = np.unique(np.linspace(0, len(t) - 1, min(len(t), ENERGY_SAMPLES)).astype(int))
-    picked = None if roads is None else tuple(np.array([roads[k][j] for k in pick]) for j in (0, 1))
+    picked = None if roads is None else (roads[0][pick], roads[1][pick])
     energy = system.energy(Y[pick], picked, None if P is None else P[pick])["total"]
     rise = energy - energy[0] - work[pick]
     # relative to the energy the system holds or is given: an undamped ring's E - E(0) is the

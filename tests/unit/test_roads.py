@@ -4,6 +4,8 @@ wheelbase delay, measured profiles and the speed's distance."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from scipy import signal
@@ -170,3 +172,23 @@ def test_bad_roads_get_located_errors(profile, path, words):
     issues = {i.path: i for i in info.value.issues}
     assert path in issues, list(issues)
     assert words in str(issues[path])
+
+
+@pytest.mark.parametrize("scenario", ["road_class_c_20ms", "hump_profile_8ms", "speed_table"])
+def test_a_roads_record_is_its_inputs_time_by_time_to_the_bit(scenario):
+    """Scenario.road_record (a whole record at once, as a run's channels and checks read it) equals
+    road_input time by time exactly: vectorised for an ISO road at a constant speed, time by time
+    for a measured profile and for a speed table."""
+    overrides = {}
+    if scenario == "speed_table":
+        scenario = "road_class_c_20ms"
+        overrides = {f"scenarios.{scenario}.track.speed": {"points": [["0 s", "10 m/s"], ["3 s", "25 m/s"]]}}
+    circuit = hisnet.load(Path(__file__).resolve().parents[2] / "circuits" / "fullcar.yaml", overrides=overrides)
+    sc = circuit.scenario(scenario)
+    corners = ["front_left", "front_right", "rear_left", "rear_right"]
+    t = np.arange(0.0, 4.0, 0.00137)
+    z, zd = sc.road_record(t, corners)
+    assert z.shape == (len(t), 4) and np.ptp(z) > 1e-3  # a real road, not a flat one
+    for k in range(0, len(t), 7):
+        want = sc.road_input(float(t[k]), corners)
+        assert np.array_equal(z[k], want[0]) and np.array_equal(zd[k], want[1]), t[k]
