@@ -903,11 +903,14 @@ def _ride_numbers(figs: dict) -> dict[str, float]:
     return out
 
 
-#: the ride benchmark's lighter models, each run at the circuit's tolerance beside the shipped one:
-#: label -> (every damper-valve spool quasi-static, every pipe's model or None to keep it)
+#: the ride benchmark's lighter models, each run beside the shipped one: label -> (every damper-valve
+#: spool quasi-static, every pipe's model or None to keep it, solver settings changed from the
+#: circuit's): the lighter lines' steps follow the absolute tolerance more than the relative one, so
+#: the last is run at a looser atol_scale
 RIDE_MODELS = {
-    "quasi-static spools": (True, None),
-    "quasi-static spools, resistive_inertive pipes": (True, "resistive_inertive"),
+    "quasi-static spools": (True, None, {}),
+    "quasi-static spools, resistive_inertive pipes": (True, "resistive_inertive", {}),
+    "the same at atol_scale 1e-3": (True, "resistive_inertive", {"atol_scale": 1e-3}),
 }
 
 
@@ -934,20 +937,23 @@ def ride_study(args, command: str) -> int:
     before = os.getloadavg()
     circuit_path, name = RIDE_CASE
     runs = {}
-    plans = [("default", {}, None), ("tight", {}, args.ride_tight_rtol)]
-    plans += [(label, ride_model_overrides(circuit_path, *m), None) for label, m in RIDE_MODELS.items()]
-    for label, overrides, rtol in plans:
+    plans = [("default", {}, {}), ("tight", {}, {"rtol": args.ride_tight_rtol})]
+    plans += [
+        (label, ride_model_overrides(circuit_path, qs, pipes), solver)
+        for label, (qs, pipes, solver) in RIDE_MODELS.items()
+    ]
+    for label, overrides, solver in plans:
         circuit = hisnet.load(ROOT / circuit_path, overrides=overrides)
         system = hisnet.assemble(circuit)
         scenario = circuit.scenario(name)
         scenario.end_time = args.ride_end_time
-        opts = SolverOptions.from_circuit(circuit, **({"rtol": rtol} if rtol else {}))
+        opts = SolverOptions.from_circuit(circuit, **solver)
         print(
             f"== ride: {label} (rtol {opts.rtol:g}, {system.n_states} states) to t = {scenario.end_time:g} s",
             flush=True,
         )
         stats, result = _timed_simulate(system, scenario, opts, f"the ride run ({label})")
-        stats.update(figures=_ride_numbers(ride_figures(result)), states=system.n_states)
+        stats.update(figures=_ride_numbers(ride_figures(result)), states=system.n_states, atol_scale=opts.atol_scale)
         runs[label] = (stats, result)
         print(f"   {stats['wall']:.1f} s wall, {stats['steps']} steps", flush=True)
     tt, rt = runs["tight"]
@@ -974,14 +980,16 @@ def ride_study(args, command: str) -> int:
         "",
         f"Reproduce: `{command}`. `{name}` of `{circuit_path}` (issue 18's benchmark) for {sim:g} s; the "
         f"circuit as shipped at its solver settings (`default`) and at rtol {args.ride_tight_rtol:g} (`tight`), and "
-        "two lighter models at the circuit's settings: `model: quasi_static` on every damper-valve spool, and "
-        "with it every pipe `model: resistive_inertive`; the whole `hisnet.simulate` timed, one run each; "
+        "lighter models: `model: quasi_static` on every damper-valve spool, and with it every pipe `model: "
+        "resistive_inertive`, at the circuit's settings and at atol_scale 1e-3; the whole `hisnet.simulate` "
+        "timed, one run each; "
         f"{load}.",
         "",
-        "| run | states | rtol | wall (s) | steps | steps per simulated second | wall per simulated second (s) |",
-        "|---|---|---|---|---|---|---|",
+        "| run | states | rtol | atol_scale | wall (s) | steps | steps per simulated second "
+        "| wall per simulated second (s) |",
+        "|---|---|---|---|---|---|---|---|",
         *[
-            f"| {lab} | {s['states']} | {s['rtol']:g} | {s['wall']:.1f} | {s['steps']} "
+            f"| {lab} | {s['states']} | {s['rtol']:g} | {s['atol_scale']:g} | {s['wall']:.1f} | {s['steps']} "
             f"| {s['steps'] / sim:.0f} | {s['wall'] / sim:.2f} |"
             for lab, (s, _) in runs.items()
         ],
