@@ -238,7 +238,9 @@ class Result:
     # -- construction ------------------------------------------------------------------------------
     @classmethod
     def from_states(cls, system, scenario, t, Y, stats, options) -> Result:
-        P = record_pressures(system, Y)
+        P = getattr(stats, "pressures", None)  # as the run's checks recovered them
+        if P is None or P.shape != (len(Y), system.n_p):
+            P = record_pressures(system, Y)
         ch = derive_channels(system, Y, t, scenario, P)
         from hisnet import __version__
 

@@ -149,10 +149,13 @@ class RunStats:
     #: the traced steps' end times, sizes and limiting states (system indices), gathered from each
     #: segment's stepper for :func:`step_limits`; not part of :meth:`as_dict`
     step_trace: tuple = field(default_factory=lambda: ([], [], []), repr=False)
+    #: the node pressures (Pa) of the output samples, as the checks recovered them, for the run's
+    #: channels to reuse (:meth:`hisnet.results.Result.from_states`); not part of :meth:`as_dict`
+    pressures: np.ndarray | None = field(default=None, repr=False)
 
     def as_dict(self) -> dict:
-        out = asdict(replace(self, step_trace=()))  # the trace's lists are not copied
-        del out["step_trace"]
+        out = asdict(replace(self, step_trace=(), pressures=None))  # the trace's lists are not copied
+        del out["step_trace"], out["pressures"]
         return out
 
 
@@ -643,7 +646,11 @@ def integrate_scenario(system, scenario, options: SolverOptions | None = None, y
     stats.t_reached = float(grid[filled - 1]) if stats.status != "success" else scenario.end_time
     if filled > 0:
         with np.errstate(all="ignore"):
-            stats.invariants, broken = check_invariants(system, scenario, grid[:filled], Y[:filled], kernel)
+            if system.n_p:
+                stats.pressures = system.pressures(Y[:filled]) if kernel is None else kernel.pressures(Y[:filled])
+            stats.invariants, broken = check_invariants(
+                system, scenario, grid[:filled], Y[:filled], kernel, stats.pressures
+            )
         if broken and stats.status == "success":
             stats.status, stats.success = "failed", False
             stats.message = broken
@@ -669,7 +676,7 @@ def _started(stats, bad, t_start, make, *args, **kwargs):
         raise _Stop from None
 
 
-def check_invariants(system, scenario, t, Y, kernel=None) -> tuple[dict, str | None]:
+def check_invariants(system, scenario, t, Y, kernel=None, P=None) -> tuple[dict, str | None]:
     """How well the states ``Y`` at times ``t`` keep the physics, and what broke (None: nothing).
 
     * ``mass_error``: the largest relative error of a fluid circuit's mass, counting the mass that
@@ -685,13 +692,14 @@ def check_invariants(system, scenario, t, Y, kernel=None) -> tuple[dict, str | N
 
     ``kernel`` (a :class:`hisnet.assembly.compiled.CompiledRHS` of ``system``, or None) recovers the pressures
     of every sample in compiled code (some 7x faster than numpy's; the two agree to 1e-11, the
-    recovery's own tolerance).
+    recovery's own tolerance). ``P``: those pressures, when the caller holds them.
     """
     out: dict = {}
     problems = []
     names = system.node_names
     if system.n_p:
-        P = system.pressures(Y) if kernel is None else kernel.pressures(Y)
+        if P is None:
+            P = system.pressures(Y) if kernel is None else kernel.pressures(Y)
         mb = system.mass_balance(Y, P)
         k = int(np.argmax(mb["circuit"]))
         out["mass_error"] = float(mb["circuit"][k])
