@@ -709,20 +709,17 @@ def derive_channels(system, Y: np.ndarray, t=None, scenario=None, P=None) -> dic
         ch[f"strut.{c}.compression"] = S[:, j]
     road = np.zeros((Y.shape[0], len(mech.corner_names)))
     rec = road_record(scenario, t, mech.corner_names) if scenario is not None and t is not None else None
-    if scenario is not None and t is not None and getattr(scenario, "road", None):
-        if rec is not None:
-            road = rec[0]
+    if rec is not None:
+        road = rec[0]
         for j, c in enumerate(mech.corner_names):
             ch[f"road.{c}.z"] = road[:, j]
     wheels = Y[:, system.mq][:, mech.wheel]
     for j, c in enumerate(mech.corner_names):
         ch[f"tyre.{c}.deflection"] = road[:, j] - wheels[:, j]
     n_t = Y.shape[0]
-    p_all = np.empty((n_t, len(system.node_names)))
     if P is None:
         P = system.pressures(Y) if system.n_p else np.zeros((n_t, 0))
-    p_all[:, : system.n_p] = P
-    p_all[:, system.n_p :] = system.p_fixed
+    p_all = system.all_pressures(P)
     for k, name in enumerate(system.node_names):
         ch[f"node.{name}.p"] = p_all[:, k]
     kernel = _cached_kernel(system)
@@ -760,7 +757,7 @@ def derive_channels(system, Y: np.ndarray, t=None, scenario=None, P=None) -> dic
         vg, _ = fam.gas_volume(P[:, idx])
         for j, name in enumerate(fam.names):
             ch[f"accumulator.{name}.gas_volume"] = vg[:, j]
-    ch.update(ride_channels(system, Y, t, scenario))
+    ch.update(ride_channels(system, Y, t, scenario, road_rec=rec))
     return ch
 
 
@@ -768,7 +765,9 @@ def derive_channels(system, Y: np.ndarray, t=None, scenario=None, P=None) -> dic
 UNITS_BY_SUFFIX = ((".ddot", "/s^2"), (".force", "N"), (".load", "N"), (".dynamic_load", "N"))
 
 
-def ride_channels(system, Y: np.ndarray, t=None, scenario=None, g: float = 9.80665) -> dict[str, np.ndarray]:
+def ride_channels(
+    system, Y: np.ndarray, t=None, scenario=None, g: float = 9.80665, road_rec=None
+) -> dict[str, np.ndarray]:
     """Accelerations, strut forces and tyre loads from the state history ``Y`` at times ``t``.
 
     * ``<dof>.ddot`` for every mechanical degree of freedom (``body.bounce.ddot`` m/s^2,
@@ -787,6 +786,8 @@ def ride_channels(system, Y: np.ndarray, t=None, scenario=None, g: float = 9.806
       spring, damper, hydraulic and end-stop forces together), from the wheel's equation of motion,
       ``f = F_tyre + F_w - m_u*z_w''`` (``F_w``: the load a lateral acceleration puts on the wheel,
       :mod:`hisnet.physics.vehicle`; zero otherwise).
+
+    ``road_rec``: the scenario's :func:`~hisnet.input.scenarios.road_record` at ``t`` when the caller holds it.
     """
     if t is None or Y.shape[0] == 0:
         return {}
@@ -800,7 +801,7 @@ def ride_channels(system, Y: np.ndarray, t=None, scenario=None, g: float = 9.806
     road = np.zeros((n_t, len(mech.corner_names)))
     road_rate = np.zeros_like(road)
     zeros_f, zeros_q = np.zeros(mech.n), np.zeros(len(names))
-    rec = None if scenario is None else road_record(scenario, t, mech.corner_names)
+    rec = road_rec if road_rec is not None or scenario is None else road_record(scenario, t, mech.corner_names)
     for k in range(n_t):
         tk = float(t[k])
         if scenario is None:

@@ -457,6 +457,13 @@ class System:
             dV[..., idx] += dv
         return V, dV
 
+    def all_pressures(self, P) -> np.ndarray:
+        """Every node's pressure (Pa, ``node_names``' order) from the mass nodes' pressures ``P``
+        (one row or rows, :meth:`pressures`): the fixed nodes' appended."""
+        P = np.asarray(P, dtype=float)
+        fixed = np.broadcast_to(self.p_fixed, P.shape[:-1] + self.p_fixed.shape)
+        return np.concatenate([P, fixed], axis=-1)
+
     def pressures(self, y, guess=None) -> np.ndarray:
         """Node pressures (Pa, absolute) of state ``y`` (one state or rows): the root of
         ``g(p) = m*v(p) - V(p)`` per node (see the module docstring). ``guess`` (default:

@@ -180,7 +180,7 @@ def _spools(system, t, Y, P, rep: _Report) -> None:
         spools = [(f.valve[i], f.sigma[i], f.x_max[i], Y[:, f.x.start + i]) for i in range(f.n_spools)]
         if f.n_static:  # a quasi-static spool's lift is its drop's (no state)
             if p_all is None:
-                p_all = np.concatenate([P, np.broadcast_to(system.p_fixed, (len(t), len(system.p_fixed)))], axis=1)
+                p_all = system.all_pressures(P)
             X = f.static_lifts(p_all[:, f.a] - p_all[:, f.z])
             spools += [(f.qs_valve[i], f.qs_sigma[i], f.qs_x_max[i], X[:, i]) for i in range(f.n_static)]
         for valve, sigma, x_max, x in spools:
